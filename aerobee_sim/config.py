@@ -241,17 +241,37 @@ def find_file(r: '_Reader', key: str, value: str, file: Path, package_dir: Path)
                        + '); give an absolute path or one relative to the file')
 
 
+# Parsed files by (resolved path, mtime, size): the flights of one process (a sweep, a dispersion
+# worker) parse a scenario and its vehicle once; each caller gets its own deep copy.
+_YAML_CACHE: dict[tuple[str, int, int], Any] = {}
+
+
 def _load_yaml(path: Path) -> Any:
     try:
+        st = Path(path).stat()
+        key = (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
+        if key in _YAML_CACHE:
+            return copy.deepcopy(_YAML_CACHE[key])
         text = Path(path).read_text()
     except OSError as exc:
         raise ConfigError(f'{path}: cannot read: {exc.strerror or exc}') from exc
     try:
-        return yaml.safe_load(text)
+        tree = yaml.safe_load(text)
+        _YAML_CACHE[key] = tree
+        return copy.deepcopy(tree)
     except yaml.YAMLError as exc:
         mark = getattr(exc, 'problem_mark', None)
         line = f' line {mark.line + 1}' if mark is not None else ''
         raise ConfigError(f'{path}:{line}: invalid YAML: {getattr(exc, "problem", exc)}') from exc
+
+
+def _atol_by_state(gr: _Reader) -> tuple[tuple[str, float], ...]:
+    """integration.atol_by_state: {position | velocity | attitude: absolute tolerance}."""
+    if not gr.has('atol_by_state'):
+        return ()
+    ar = gr.sub('atol_by_state')
+    return tuple((name, ar.number(name, lo=1e-14, hi=1e3))
+                 for name in ('position', 'velocity', 'attitude') if ar.has(name))
 
 
 # --------------------------------------------------------------------------- vehicle
@@ -662,6 +682,24 @@ class Integration:
     # the adaptive integrator (the term relaxes the norm at rate 2k).
     quaternion_gain_per_s: float = 1.0
     method: str = 'DOPRI5'
+    # Absolute tolerances of named state slices (position [m], velocity [m/s], attitude: the
+    # formulation's quaternion, roll angle [rad] and rates [rad/s]) in place of ``atol``, e.g.
+    # (('velocity', 1e-2),): a vector's small components (the lateral velocity of a rocket flying
+    # nose first) then need not be integrated to ``atol`` in absolute terms. () = ``atol`` for all.
+    atol_by_state: tuple[tuple[str, float], ...] = ()
+
+    def atol_for(self, slices: Mapping[str, slice], size: int):
+        """The absolute tolerance for a state of ``size`` elements laid out in ``slices``: the
+        scalar ``atol`` when no slice has its own (the arithmetic of a scalar tolerance), else a
+        list with each named slice's value."""
+        if not self.atol_by_state:
+            return self.atol
+        out = [self.atol] * size
+        for name, value in self.atol_by_state:
+            if name in slices:
+                sl = slices[name]
+                out[sl] = [value] * len(range(*sl.indices(size)))
+        return out
 
 
 @dataclass(frozen=True)
@@ -893,7 +931,8 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
                         quaternion_gain_per_s=gr.number('quaternion_gain_per_s',
                                                         d.quaternion_gain_per_s, lo=0.0,
                                                         hi=1000.0),
-                        method=gr.text('method', d.method, ('DOPRI5', 'RK45', 'DOP853', 'RK23')))
+                        method=gr.text('method', d.method, ('DOPRI5', 'RK45', 'DOP853', 'RK23')),
+                        atol_by_state=_atol_by_state(gr))
     scenario = Scenario(name=r.text('name', path.stem), vehicle=vehicle,
                         frame=r.text('frame', 'non_rolling', FRAMES),
                         spin_mode=r.text('spin_mode', 'held', SPIN_MODES),

@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import cProfile
 import io
+import math
 import pstats
 import tempfile
 import time
@@ -107,6 +108,61 @@ def cost_split(scenario, spec) -> None:
               f'{statistics.mean(n):.0f}')
 
 
+TOLERANCE_CANDIDATES = (
+    ('the scenario\'s own', {}),
+    ('rtol 1e-5, atol 1e-4, max step 5 s', {'integration.rtol': 1e-5, 'integration.atol': 1e-4,
+                                            'integration.max_step_s': 5.0}),
+    ('... and velocity atol 3e-3 m/s', {'integration.rtol': 1e-5, 'integration.atol': 1e-4,
+                                        'integration.max_step_s': 5.0,
+                                        'integration.atol_by_state': {'velocity': 3e-3}}),
+    ('... and velocity atol 1e-2 m/s', {'integration.rtol': 1e-5, 'integration.atol': 1e-4,
+                                        'integration.max_step_s': 5.0,
+                                        'integration.atol_by_state': {'velocity': 1e-2}}),
+    ('... and velocity atol 3e-2 m/s', {'integration.rtol': 1e-5, 'integration.atol': 1e-4,
+                                        'integration.max_step_s': 5.0,
+                                        'integration.atol_by_state': {'velocity': 3e-2}}),
+)
+REFERENCE = {'integration.rtol': 1e-9, 'integration.atol': 1e-9, 'integration.max_step_s': 1.0}
+
+
+def tolerance_study(scenario, spec, samples: int) -> None:
+    """The integration error of candidate settings on the nominal and on ``samples`` dispersed
+    samples (seed 1): impact and apogee against the same flight at rtol = atol = 1e-9, with
+    the derivative evaluations and CPU time each setting costs."""
+    import statistics
+    trees = NominalTrees.read(scenario)
+    names = [s.name for s in load_scenario(scenario).vehicle.stages]
+    cases = [('nominal', {})] + [(f'sample {i}', sample_overrides(spec, trees, spec.draw(1, i)))
+                                 for i in range(samples)]
+
+    def fly(ov, integ):
+        t0 = time.process_time()
+        out, reason, _ = fly_sample(scenario, {**ov, **integ}, names)
+        if reason:
+            raise RuntimeError(reason)
+        return out, time.process_time() - t0
+
+    refs = [fly(ov, REFERENCE)[0] for _, ov in cases]
+    print(f'tolerance study: {Path(scenario).name}, the nominal and samples 0-{samples - 1} of '
+          f'seed 1 of {spec.name}, against rtol = atol = 1e-9 (largest error over the flights)')
+    print(f'  {"setting":<40s} {"evals":>6s} {"CPU s":>6s} {"top-stage impact m":>19s} '
+          f'{"booster impact m":>17s} {"apogee m":>9s}')
+    top, low = names[-1], names[0]
+    for label, integ in TOLERANCE_CANDIDATES:
+        nfev, cpu, d_top, d_low, d_apo = [], [], [], [], []
+        for (_, ov), ref in zip(cases, refs):
+            out, c = fly(ov, integ)
+            nfev.append(out['nfev'])
+            cpu.append(c)
+            for name, acc in ((top, d_top), (low, d_low)):
+                acc.append(math.hypot(out[f'{name}_impact_east_m'] - ref[f'{name}_impact_east_m'],
+                                      out[f'{name}_impact_north_m']
+                                      - ref[f'{name}_impact_north_m']))
+            d_apo.append(abs(out['apogee_m'] - ref['apogee_m']))
+        print(f'  {label:<40s} {statistics.mean(nfev):6.0f} {statistics.mean(cpu):6.3f} '
+              f'{max(d_top):19.2f} {max(d_low):17.3f} {max(d_apo):9.3f}')
+
+
 def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument('--samples', type=int, default=40)
@@ -115,8 +171,13 @@ def main() -> None:
     p.add_argument('--scenario', default=str(config_dir() / 'scenarios' /
                                              'aerobee150a_two_stage.yaml'))
     p.add_argument('--dispersion', default='aerobee150a')
+    p.add_argument('--tolerance-study', type=int, metavar='K', default=0,
+                   help='only the integration error of candidate settings on K samples')
     args = p.parse_args()
     spec = load_dispersion(args.dispersion)
+    if args.tolerance_study:
+        tolerance_study(args.scenario, spec, args.tolerance_study)
+        return
     if args.cost_split:
         cost_split(args.scenario, spec)
         return
@@ -146,7 +207,8 @@ def main() -> None:
     eff = rates[2] / (2 * rates[1])
     print(f'  parallel efficiency at 2 workers: {100 * eff:.0f} % (rate(2) / (2 rate(1)))')
     one = _run(args.scenario, n, spec, 2, batch_size=1)
-    extra = (one['fly_wall_s'] - batched['fly_wall_s']) * 2 / (one['tasks'] - batched['tasks'])
+    extra = ((one['fly_wall_s'] - batched['fly_wall_s']) * 2
+             / max(1, one['tasks'] - batched['tasks']))
     print(f'  2 workers, batches of 1: {one["flights_per_s"]:.2f} flights/s ({one["tasks"]} '
           f'tasks); per-task overhead from the two batchings (extra wall x workers / extra '
           f'tasks): {extra * 1e3:.1f} ms')

@@ -2,9 +2,8 @@
 one row of outcomes, plus a thinned trajectory for the fan plot.
 
 Runs in the Dask workers (and in the client for the nominal): plain functions of picklable
-arguments, no state but a per-process cache of the aerodynamic tables (loading one costs about a
-third of a single-stage flight here; a sample that changes an aerodynamic input is flown without
-the cache, with the core's own table check).
+arguments, no state of their own (the core keeps the parsed files and the aerodynamic tables once
+per process, and checks each sample's aerodynamic inputs against its table).
 """
 from __future__ import annotations
 
@@ -18,9 +17,6 @@ import numpy as np
 from aerobee_sim.config import load_scenario
 from aerobee_sim.simulation.batch import run_flight
 
-# Keys under which an override changes what an aerodynamic table was built from.
-_AERO_SECTIONS = ('reference', 'geometry', 'aerodynamics')
-_DB_CACHE: dict = {}
 #: max alpha' is taken over the samples with at least this dynamic pressure [Pa]
 ALPHA_MIN_QBAR_PA = 1000.0
 
@@ -33,31 +29,6 @@ def outcome_columns(stage_names) -> list[str]:
         cols += [f'{name}_impact_{k}' for k in ('t_s', 'lat_deg', 'lon_deg', 'east_m',
                                                   'north_m', 'range_m')]
     return cols + ['nfev']
-
-
-def _touches_aero(overrides) -> bool:
-    for key in overrides:
-        parts = key.replace('[', '.').split('.')
-        if parts[0] == 'vehicle' and any(p in _AERO_SECTIONS for p in parts[1:4]):
-            return True
-    return False
-
-
-def _cached_db(scenario):
-    """The lowest stage's table, loaded and checked once per process."""
-    from aerobee_sim.vehicle.aero.builder import check_database_current
-    from aerobee_sim.vehicle.aero.database import AeroDatabase
-    stage = scenario.vehicle.stages[0]
-    path = Path(stage.aero_database_path)
-    st = path.stat()
-    key = (str(path.resolve()), st.st_mtime_ns, st.st_size, str(scenario.vehicle.source_path))
-    db = _DB_CACHE.get(key)
-    if db is None:
-        db = AeroDatabase.load(path)
-        if scenario.vehicle.source_path is not None:
-            check_database_current(scenario.vehicle.source_path, db, stage.aero_inputs)
-        _DB_CACHE[key] = db
-    return db
 
 
 def reduce_flight(result, stage_names):
@@ -140,8 +111,7 @@ def fly_sample(scenario_path, overrides, stage_names, record_dt_s: float = 0.5,
         merged = dict(scenario_overrides or {})
         merged.update(overrides or {})
         scenario = load_scenario(scenario_path, merged)
-        db = None if _touches_aero(merged) else _cached_db(scenario)
-        result = run_flight(scenario, aero_db=db, record_dt_s=record_dt_s)
+        result = run_flight(scenario, record_dt_s=record_dt_s)
         out, reason = reduce_flight(result, stage_names)
         traj = trajectory(result, fan_dt_s)
     except Exception as exc:  # noqa: BLE001 - a failed sample is a result, never a crash

@@ -139,7 +139,8 @@ def run_dispersion(scenario, samples: int, out, *, dispersion='aerobee150a', see
         raise ConfigError(f'samples: must be >= 0, got {samples}')
     spec = dispersion if isinstance(dispersion, DispersionSpec) else load_dispersion(dispersion)
     scenario_path = Path(scenario).resolve()
-    overrides = dict(overrides or {})
+    # the study's integration settings first: the caller's own overrides win
+    overrides = {**spec.scenario_overrides, **dict(overrides or {})}
     nominal_trees = NominalTrees.read(scenario_path, overrides)
     nominal_scenario = load_scenario(scenario_path, overrides)
     stage_names = [s.name for s in nominal_scenario.vehicle.stages]

@@ -45,6 +45,8 @@ DISTRIBUTIONS = ('normal', 'uniform', 'rayleigh')
 _INPUT_KEYS = ('name', 'paths', 'mode', 'distribution', 'sigma', 'mean', 'low', 'high',
                'truncate', 'source')
 _MAX_REDRAWS = 10000
+#: the scenario integration keys a dispersion file may set for its study (accuracy, not physics)
+INTEGRATION_KEYS = ('rtol', 'atol', 'atol_by_state', 'max_step_s')
 
 
 @dataclass(frozen=True)
@@ -118,6 +120,8 @@ class DispersionSpec:
     wind_scale: Distribution | None = None
     residual: ResidualWind | None = None
     turbulence: dict | None = None        # Dryden keys for wind.turbulence (seed drawn)
+    # (override path, value) of the scenario's integration keys this study flies with
+    integration: tuple[tuple[str, Any], ...] = ()
     source_path: Path | None = None
     text_sha256: str = ''
     description: str = ''
@@ -133,6 +137,11 @@ class DispersionSpec:
         if self.turbulence is not None:
             cols.append('wind_turbulence_seed')
         return cols
+
+    @property
+    def scenario_overrides(self) -> dict[str, Any]:
+        """The overrides every flight of the study takes, the nominal's included."""
+        return {k: copy.deepcopy(v) for k, v in self.integration}
 
     def zeroed(self) -> 'DispersionSpec':
         """Every input at its nominal (zero dispersion): N copies of the nominal flight."""
@@ -214,10 +223,10 @@ def load_dispersion(path: str | Path) -> DispersionSpec:
         raise ConfigError(f'{path}: invalid YAML: {exc}') from exc
     if not isinstance(tree, dict):
         raise ConfigError(f'{path}: expected a mapping at the top level')
+    top = ['name', 'description', 'inputs', 'wind', 'integration']
     for key in tree:
-        if key not in ('name', 'description', 'inputs', 'wind'):
-            raise ConfigError(f'{path}: {key}: unknown key' + did_you_mean(
-                str(key), ['name', 'description', 'inputs', 'wind']))
+        if key not in top:
+            raise ConfigError(f'{path}: {key}: unknown key' + did_you_mean(str(key), top))
     inputs = []
     names = set()
     raw = tree.get('inputs') or []
@@ -296,9 +305,29 @@ def load_dispersion(path: str | Path) -> DispersionSpec:
                               'and top_m > step_m')
     return DispersionSpec(name=str(tree.get('name', path.stem)), inputs=tuple(inputs),
                           wind_scale=wind_scale, residual=resid, turbulence=turb,
+                          integration=_integration(tree.get('integration'), path),
                           source_path=path,
                           text_sha256=hashlib.sha256(text.encode()).hexdigest(),
                           description=str(tree.get('description', '')))
+
+
+def _integration(d, path) -> tuple[tuple[str, Any], ...]:
+    """``integration:``: the scenario's integration keys this study flies with (the samples and
+    the nominal alike), as (override path, value) pairs; the scenario loader checks the values."""
+    if d is None:
+        return ()
+    if not isinstance(d, dict):
+        raise ConfigError(f'{path}: integration: expected a mapping')
+    out = []
+    for key, value in d.items():
+        if key == 'source':
+            continue
+        if key not in INTEGRATION_KEYS:
+            raise ConfigError(f'{path}: integration.{key}: unknown key (a study may set '
+                              f'{", ".join(INTEGRATION_KEYS)})'
+                              + did_you_mean(str(key), INTEGRATION_KEYS))
+        out.append((f'integration.{key}', copy.deepcopy(value)))
+    return tuple(out)
 
 
 # --------------------------------------------------------------------------- nominal trees

@@ -30,7 +30,6 @@ from pathlib import Path
 import numpy as np
 
 from aerobee_sim.config import ConfigError, load_scenario
-from aerobee_sim.dispersion.flights import _cached_db
 from aerobee_sim.environment.wind import ProfileWind
 from aerobee_sim.simulation.batch import run_flight
 
@@ -136,7 +135,7 @@ class _Flyer:
         o.update({'launch.elevation_deg': float(settings[0]),
                   'launch.azimuth_deg': float(settings[1]), 'wind': wind})
         scenario = load_scenario(self.path, o)
-        result = run_flight(scenario, aero_db=_cached_db(scenario), record_dt_s=10.0,
+        result = run_flight(scenario, record_dt_s=10.0,
                             with_snapshots=False)
         self.count += 1
         ev = result.event('impact') if self.stage == scenario.vehicle.top.name else next(

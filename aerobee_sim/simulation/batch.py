@@ -135,10 +135,10 @@ class FlightResult:
         return cached
 
 
-def _segment(integ, rhs, t0, y0, t_end, events, sample_times, h0):
+def _segment(integ, rhs, t0, y0, t_end, events, sample_times, h0, atol):
     """One segment with the configured integrator; the same result shape for both kinds."""
     if integ.method == 'DOPRI5':
-        return dopri5.integrate(rhs, t0, y0, t_end, rtol=integ.rtol, atol=integ.atol,
+        return dopri5.integrate(rhs, t0, y0, t_end, rtol=integ.rtol, atol=atol,
                                 max_step=integ.max_step_s, h0=h0, events=events,
                                 sample_times=sample_times)
 
@@ -148,7 +148,7 @@ def _segment(integ, rhs, t0, y0, t_end, events, sample_times, h0):
         return rhs(t_, y_.tolist())
     active = [e for e in events if not getattr(e, 'disarmed', False)]
     sol = solve_ivp(fun, (t0, t_end), y0, method=integ.method, rtol=integ.rtol,
-                    atol=integ.atol, max_step=integ.max_step_s, events=active or None,
+                    atol=atol, max_step=integ.max_step_s, events=active or None,
                     t_eval=sample_times)
     if sol.status == -1:
         raise RuntimeError(f'integration failed after t = {t0:.3f} s: {sol.message}')
@@ -248,7 +248,8 @@ def run_flight(scenario: Scenario, aero_db=None, record_dt_s: float = 0.1,
         k1 = math.ceil(t_seg_end / record_dt_s)
         t_eval = [k * record_dt_s for k in range(k0, k1) if t < k * record_dt_s < t_seg_end]
         t_eval.append(t_seg_end)
-        seg = _segment(integ, rhs, t, x, t_seg_end, ev_funcs, t_eval, h_next)
+        seg = _segment(integ, rhs, t, x, t_seg_end, ev_funcs, t_eval, h_next,
+                       integ.atol_for(model.layout.slices, model.layout.size))
         nfev += seg.nfev
         h_next = seg.h_next
         for ti, yi in seg.samples:
@@ -318,8 +319,9 @@ def _fly_separated(stage, t0, state, mass, parent, integ, record_dt_s, events):
     k1 = math.ceil(integ.t_max_s / record_dt_s)
     times = [k * record_dt_s for k in range(k0, k1) if t0 < k * record_dt_s < integ.t_max_s]
     times.append(integ.t_max_s)
+    atol = integ.atol_for({'position': slice(0, 3), 'velocity': slice(3, 6)}, len(state))
     sol = dopri5.integrate(body, t0, list(state), integ.t_max_s, rtol=integ.rtol,
-                           atol=integ.atol, max_step=integ.max_step_s, events=[ground],
+                           atol=atol, max_step=integ.max_step_s, events=[ground],
                            sample_times=times)
     samples = [(t0, list(state))] + [(t, y) for t, y in sol.samples if t <= sol.t]
     if sol.status == 1:

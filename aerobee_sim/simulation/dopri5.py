@@ -77,12 +77,17 @@ def integrate(f, t0: float, y0: list[float], t_end: float, *, rtol: float, atol:
     """Integrate y' = f(t, y) from t0 to t_end (or the first terminal event).
 
     ``sample_times``: increasing times in (t0, t_end] at which the dense output is sampled.
+    ``atol``: one absolute tolerance for every component, or one per component (scipy's
+    contract); a component's error is measured against atol_i + rtol max(|y_i|, |y_new_i|).
     """
     n = len(y0)
+    atols = [atol] * n if isinstance(atol, (int, float)) else [float(a) for a in atol]
+    if len(atols) != n:
+        raise ValueError(f'atol has {len(atols)} components for a state of {n}')
     t, y = t0, list(y0)
     k1 = f(t, y)
     nfev = 1
-    h = h0 if h0 else _initial_step(f, t, y, k1, rtol, atol, max_step)
+    h = h0 if h0 else _initial_step(f, t, y, k1, rtol, atols, max_step)
     nfev += 0 if h0 else 1
     sol = Solution(t, y, 0, nfev, h)
     samples = list(sample_times)
@@ -93,24 +98,24 @@ def integrate(f, t0: float, y0: list[float], t_end: float, *, rtol: float, atol:
         if t_end - (t + h) < 1e-12 * max(1.0, abs(t_end)):
             h = t_end - t
         while True:                                  # try steps until one is accepted
-            k2 = f(t + _C2 * h, [y[i] + h * _A21 * k1[i] for i in range(n)])
-            k3 = f(t + _C3 * h, [y[i] + h * (_A31 * k1[i] + _A32 * k2[i]) for i in range(n)])
-            k4 = f(t + _C4 * h, [y[i] + h * (_A41 * k1[i] + _A42 * k2[i] + _A43 * k3[i])
-                                 for i in range(n)])
-            k5 = f(t + _C5 * h, [y[i] + h * (_A51 * k1[i] + _A52 * k2[i] + _A53 * k3[i]
-                                             + _A54 * k4[i]) for i in range(n)])
-            k6 = f(t + h, [y[i] + h * (_A61 * k1[i] + _A62 * k2[i] + _A63 * k3[i]
-                                       + _A64 * k4[i] + _A65 * k5[i]) for i in range(n)])
-            y_new = [y[i] + h * (_B1 * k1[i] + _B3 * k3[i] + _B4 * k4[i] + _B5 * k5[i]
-                                 + _B6 * k6[i]) for i in range(n)]
+            # zip rather than indexing: the same arithmetic, a third less interpreter work
+            k2 = f(t + _C2 * h, [yi + h * _A21 * a for yi, a in zip(y, k1)])
+            k3 = f(t + _C3 * h, [yi + h * (_A31 * a + _A32 * b) for yi, a, b in zip(y, k1, k2)])
+            k4 = f(t + _C4 * h, [yi + h * (_A41 * a + _A42 * b + _A43 * c)
+                                 for yi, a, b, c in zip(y, k1, k2, k3)])
+            k5 = f(t + _C5 * h, [yi + h * (_A51 * a + _A52 * b + _A53 * c + _A54 * d)
+                                 for yi, a, b, c, d in zip(y, k1, k2, k3, k4)])
+            k6 = f(t + h, [yi + h * (_A61 * a + _A62 * b + _A63 * c + _A64 * d + _A65 * e)
+                           for yi, a, b, c, d, e in zip(y, k1, k2, k3, k4, k5)])
+            y_new = [yi + h * (_B1 * a + _B3 * c + _B4 * d + _B5 * e + _B6 * g)
+                     for yi, a, c, d, e, g in zip(y, k1, k3, k4, k5, k6)]
             k7 = f(t + h, y_new)
             nfev += 6
             err2 = 0.0
-            for i in range(n):
-                e = h * (_E1 * k1[i] + _E3 * k3[i] + _E4 * k4[i] + _E5 * k5[i]
-                         + _E6 * k6[i] + _E7 * k7[i])
-                sc = atol + rtol * max(abs(y[i]), abs(y_new[i]))
-                err2 += (e / sc) ** 2
+            for yi, yn, a, c, d, e, g, k, at in zip(y, y_new, k1, k3, k4, k5, k6, k7, atols):
+                e_i = h * (_E1 * a + _E3 * c + _E4 * d + _E5 * e + _E6 * g + _E7 * k)
+                sc = at + rtol * max(abs(yi), abs(yn))
+                err2 += (e_i / sc) ** 2
             err = math.sqrt(err2 / n)
             if err <= 1.0:
                 factor = _MAX_FACTOR if err == 0.0 else min(_MAX_FACTOR, _SAFETY * err ** -0.2)
@@ -156,10 +161,10 @@ def integrate(f, t0: float, y0: list[float], t_end: float, *, rtol: float, atol:
     return sol
 
 
-def _initial_step(f, t, y, f0, rtol, atol, max_step):
+def _initial_step(f, t, y, f0, rtol, atols, max_step):
     """Hairer, Norsett and Wanner (1993), II.4, the starting step algorithm (as scipy does)."""
     n = len(y)
-    sc = [atol + abs(v) * rtol for v in y]
+    sc = [a + abs(v) * rtol for a, v in zip(atols, y)]
     d0 = math.sqrt(sum((y[i] / sc[i]) ** 2 for i in range(n)) / n)
     d1 = math.sqrt(sum((f0[i] / sc[i]) ** 2 for i in range(n)) / n)
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1

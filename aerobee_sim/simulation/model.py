@@ -12,6 +12,7 @@ look-up lists are rebuilt where it is unpickled), for a worker to fly it.
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 from aerobee_sim.config import ConfigError, Scenario
 from aerobee_sim.dynamics import quaternion as quat
@@ -41,6 +42,44 @@ def stack_models(stages):
     return tuple(motors), StackMass(items, len(motors))
 
 
+# Tables by file (resolved path, mtime, size) and the checks passed by (table, vehicle file, the
+# stage's aerodynamic inputs): loading a table builds its look-up arrays, which costs more than a
+# third of a whole flight here, so the flights of one process (the upper stage of every flight, a
+# sweep, a dispersion worker) load each table and check each geometry against it once (a
+# measured-drag CSV edited during a process's life is checked by the next process).
+_TABLES: dict[tuple[str, int, int], object] = {}
+_CHECKED: set = set()
+
+
+def stage_table(vehicle, stage):
+    """The aerodynamic table of a stage, loaded once per process and refused (ConfigError, with
+    the command that rebuilds it) when it was built from other aerodynamic inputs than the stage
+    has now (its reference, geometry and aerodynamics sections as flown, overrides included)."""
+    import json
+    from aerobee_sim.vehicle.aero.builder import check_database_current
+    from aerobee_sim.vehicle.aero.database import AeroDatabase
+    path = Path(stage.aero_database_path)
+    try:
+        st = path.stat()
+    except OSError:
+        return AeroDatabase.load(path)          # its own error names the file
+    key = (str(path.resolve()), st.st_mtime_ns, st.st_size)
+    db = _TABLES.get(key)
+    if db is None:
+        db = _TABLES[key] = AeroDatabase.load(path)
+    if vehicle.source_path is not None:
+        check = (key, str(vehicle.source_path),
+                 json.dumps(stage.aero_inputs, sort_keys=True, default=str))
+        if check not in _CHECKED:
+            # A table built from another geometry would fly the wrong rocket silently.
+            try:
+                check_database_current(vehicle.source_path, db, stage.aero_inputs)
+            except ValueError as exc:
+                raise ConfigError(str(exc)) from None
+            _CHECKED.add(check)
+    return db
+
+
 class FlightModel:
     """Everything one run needs, bound once; immutable during the run."""
 
@@ -54,15 +93,7 @@ class FlightModel:
         self.stages = vehicle.stages[stack_from:]
         stage = self.stages[0]
         if aero_db is None:
-            from aerobee_sim.vehicle.aero.builder import check_database_current
-            from aerobee_sim.vehicle.aero.database import AeroDatabase
-            aero_db = AeroDatabase.load(stage.aero_database_path)
-            if vehicle.source_path is not None:
-                # A table built from another geometry would fly the wrong rocket silently.
-                try:
-                    check_database_current(vehicle.source_path, aero_db, stage.aero_inputs)
-                except ValueError as exc:
-                    raise ConfigError(str(exc)) from None
+            aero_db = stage_table(vehicle, stage)
         self.aero_db = aero_db
         _check_reference(vehicle, stage, aero_db)
         self.site = GeodeticSite(math.radians(launch.latitude_deg),

@@ -9,6 +9,19 @@ description: >-
   Aerobee 150A, booster and sustainer: motors, misalignments, masses, aerodynamics of the stack
   and of the sustainer, the spent booster's drag, launcher, atmosphere and a residual wind.
   One-sigma estimates.
+# How accurately each flight is integrated (the scenario's integration keys, for the samples and
+# the nominal alike): the scenario's own rtol = atol = 1e-6 spends most of its steps holding the
+# small lateral velocity (a nose-first rocket's v and w, m/s) to 1e-6 m/s. Chosen by
+# `.venv/bin/python bench/bench_dispersion.py --tolerance-study 6` (docs/dispersion.md): against
+# rtol = atol = 1e-9 on the nominal and six samples, these settings moved the sustainer's impact
+# by at most 16.3 m, the booster's by 0.24 m and the apogee by 6.1 m, for 0.0007 of the 1-sigma
+# impact ellipse's semi-axis, with 3.5 times fewer derivative evaluations.
+integration:
+  rtol: 1.0e-5
+  atol: 1.0e-4
+  atol_by_state: {velocity: 1.0e-2}
+  max_step_s: 5.0
+  source: tolerance study, bench/bench_dispersion.py --tolerance-study
 inputs:
   # ---- motors
   - name: sustainer_thrust_scale
