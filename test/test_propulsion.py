@@ -74,3 +74,6 @@ def test_jet_damping_uses_the_instantaneous_mass_flow():
                                                                rel=1e-12)
     constant = _motor([0.0, 5.0], [10000.0, 20000.0], mass_flow='constant', propellant=50.0)
     assert constant.mass_flow_at(4.0, constant.thrust(4.0)) == pytest.approx(10.0, rel=1e-12)
+    # the forces' form, from the motor time alone
+    assert m.mass_flow(4.0) == pytest.approx(50.0 * 18000.0 / 75000.0, rel=1e-12)
+    assert constant.mass_flow(4.0) == pytest.approx(10.0, rel=1e-12)

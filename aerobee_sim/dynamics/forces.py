@@ -103,9 +103,7 @@ class ForceModel:
         for i, x_exit, r_exit2 in self.jet:
             state = inputs.motors[i]
             if state.burning and state.t_ignition_s is not None:
-                motor = self.motors[i]
-                t_motor = t_s - state.t_ignition_s
-                mdot = motor.mass_flow_at(t_motor, motor.thrust(t_motor))
+                mdot = self.motors[i].mass_flow(t_s - state.t_ignition_s)
                 arm2 = (x_exit - x_cg) ** 2
                 # a uniform exit disk co-rotating with the nozzle carries mdot * r_e^2 / 2 * p
                 mdx -= 0.5 * mdot * r_exit2 * p

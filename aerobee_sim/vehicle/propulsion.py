@@ -81,6 +81,13 @@ class Motor:
             return self.propellant_kg * sea_level_thrust_n / self.total_impulse_ns
         return self.mass_flow_kg_s
 
+    def mass_flow(self, t_motor_s: float) -> float:
+        """Propellant mass flow [kg/s] at motor time ``t_motor_s`` (:meth:`mass_flow_at` of the
+        table's sea-level thrust then; the table is read only under the constant-Isp law)."""
+        if self.by_impulse:
+            return self.mass_flow_at(t_motor_s, self.thrust(t_motor_s))
+        return self.mass_flow_kg_s
+
     def thrust_at_pressure(self, sea_level_thrust_n: float, pressure_pa: float) -> float:
         """F = F_sl + (p_sl - p) A_e (Sutton and Biblarz eq 3-21)."""
         return sea_level_thrust_n + (P_SL_PA - pressure_pa) * self.exit_area_m2
