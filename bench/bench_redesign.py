@@ -1,6 +1,7 @@
 """The derivative before and after the core redesign (issue 8), timed in one process.
 
     .venv/bin/python bench/bench_redesign.py            (needs the git history)
+    .venv/bin/python bench/bench_redesign.py --before HEAD   (the working tree against a commit)
 
 Commit b9971d4 is the last core before the redesign. Its package is exported from git into a
 scratch directory and imported under another name, so both right-hand sides run in the same
@@ -23,9 +24,9 @@ BEFORE = 'b9971d4'
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _export_before(dest: Path) -> Path:
-    """The package of commit BEFORE as ``aerobee_old`` under ``dest``."""
-    blob = subprocess.run(['git', '-C', str(ROOT), 'archive', BEFORE, 'aerobee_sim', 'config'],
+def _export_before(dest: Path, before: str = BEFORE) -> Path:
+    """The package of commit ``before`` as ``aerobee_old`` under ``dest``."""
+    blob = subprocess.run(['git', '-C', str(ROOT), 'archive', before, 'aerobee_sim', 'config'],
                           check=True, capture_output=True).stdout
     with tarfile.open(fileobj=io.BytesIO(blob)) as tar:
         tar.extractall(dest, filter='data')
@@ -37,8 +38,13 @@ def _export_before(dest: Path) -> Path:
 
 
 def main() -> None:
+    import argparse
+    p = argparse.ArgumentParser()
+    p.add_argument('--before', default=BEFORE, help=f'the commit to compare with ({BEFORE}: '
+                   'the last core before the redesign)')
+    before_rev = p.parse_args().before
     with tempfile.TemporaryDirectory() as tmp:
-        old_root = _export_before(Path(tmp))
+        old_root = _export_before(Path(tmp), before_rev)
         sys.path.insert(0, str(old_root))
         import aerobee_old.paths as old_paths
         old_paths.config_dir = lambda: old_root / 'config'
@@ -48,22 +54,40 @@ def main() -> None:
         from aerobee_sim.config import load_scenario
         from aerobee_sim.simulation import events
         from aerobee_sim.simulation.model import FlightModel
-        print(f'one free-flight derivative evaluation, before ({BEFORE}) and after, best of 30:')
+        print(f'one free-flight derivative evaluation, before ({before_rev}) and after, best of '
+              '30:')
         for name in ('body_0hz', 'body_1hz', 'nonrolling_1hz'):
             om = OldModel(old_load(old_root / 'config' / 'scenarios' / f'{name}.yaml'))
-            y = om.initial_state()
-            y[3], y[4], y[5], y[2] = 600.0, 8.0, -12.0, -15000.0
-            before = om.eom.rhs_free
+            if hasattr(om, 'eom'):                   # the core before the redesign
+                y = om.initial_state()
+                y[3], y[4], y[5], y[2] = 600.0, 8.0, -12.0, -15000.0
+                before = om.eom.rhs_free
+
+                def call_before(before=before, y=y):
+                    return before(10.0, y)
+            else:                                    # a core of today's layout
+                from aerobee_old.simulation import events as old_events
+                y, u_old = old_events.ignite(om, 0.0, om.initial_state(), om.initial_inputs(),
+                                             om.scenario.initial_spin_rad_s)
+                y[om.layout.slices['velocity']] = [600.0, 8.0, -12.0]
+                y[om.layout.index('down_m')] = -15000.0
+                f_old = om.derivative('free')
+
+                def call_before(f_old=f_old, y=y, u_old=u_old):
+                    return f_old(10.0, y, u_old)
             m = FlightModel(load_scenario(ROOT / 'config' / 'scenarios' / f'{name}.yaml'))
             x, u = events.ignite(m, 0.0, m.initial_state(), m.initial_inputs(),
                                  m.scenario.initial_spin_rad_s)
             x[m.layout.slices['velocity']] = [600.0, 8.0, -12.0]
             x[m.layout.index('down_m')] = -15000.0
             after = m.derivative('free')
+
+            def call_after(after=after, x=x, u=u):
+                return after(10.0, x, u)
             a = b = float('inf')
             for _ in range(30):
-                a = min(a, timeit.timeit(lambda: before(10.0, y), number=3000) / 3000)
-                b = min(b, timeit.timeit(lambda: after(10.0, x, u), number=3000) / 3000)
+                a = min(a, timeit.timeit(call_before, number=3000) / 3000)
+                b = min(b, timeit.timeit(call_after, number=3000) / 3000)
             print(f'  {name:16s} before {1e6 * a:6.2f} us   after {1e6 * b:6.2f} us   '
                   f'({100.0 * (b / a - 1.0):+.1f} %)')
 

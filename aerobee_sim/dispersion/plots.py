@@ -72,10 +72,14 @@ def apogee_histogram(path: Path, rows, summary: dict) -> Path:
 
 def trajectory_fan(path: Path, trajectories: dict, nominal=None, title: str = '') -> Path:
     """``trajectories``: {sample: array (n, 3) of t, range [m], height [m]}."""
+    from matplotlib.collections import LineCollection
     fig, ax = plt.subplots(figsize=(7.2, 4.6))
-    for traj in trajectories.values():
-        if len(traj):
-            ax.plot(traj[:, 1] / 1e3, traj[:, 2] / 1e3, color='tab:blue', lw=0.4, alpha=0.25)
+    # one collection: a thousand separate lines cost a thousand artists to draw
+    lines = [np.column_stack((t[:, 1] / 1e3, t[:, 2] / 1e3)) for t in trajectories.values()
+             if len(t)]
+    if lines:
+        ax.add_collection(LineCollection(lines, colors='tab:blue', linewidths=0.4, alpha=0.25))
+        ax.autoscale_view()
     if nominal is not None and len(nominal):
         ax.plot(nominal[:, 1] / 1e3, nominal[:, 2] / 1e3, color='k', lw=1.6, label='nominal')
         ax.legend()
