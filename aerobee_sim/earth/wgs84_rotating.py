@@ -38,6 +38,7 @@ class WGS84Rotating:
         self.rotation_rate_e_rad_s = (0.0, 0.0, omega_e_rad_s)
         self.gravitation = gravitation
         self._c = site._c
+        self._q_e_from_ned = quat.from_dcm(site.dcm_ecef_from_ned)   # a constant of the site
 
     def initial_position(self) -> tuple[float, float, float]:
         """The CG at the launch point (the site's ECEF position)."""
@@ -45,7 +46,7 @@ class WGS84Rotating:
 
     def q_e_from_ned(self) -> tuple[float, float, float, float]:
         """Attitude of the site's NED axes in ECEF (their direction cosines, [3] eq 2.29)."""
-        return quat.from_dcm(self.site.dcm_ecef_from_ned)
+        return self._q_e_from_ned
 
     def translation(self, x: float, y: float, z: float, vx: float, vy: float, vz: float):
         """(dx/dt, dy/dt, dz/dt, G, a, height), ECEF axes (G and a 3-tuples).

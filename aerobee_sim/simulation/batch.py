@@ -243,7 +243,7 @@ def run_flight(scenario: Scenario, aero_db=None, record_dt_s: float = 0.1,
                 clamped[0] += 1
             return xdot
         specs = [s for s in ev.events_of(phase) if s.name not in fired]
-        ev_funcs = [_event_function(model, s, u) for s in specs]
+        ev_funcs = _event_functions(model, specs, u)
         k0 = math.floor(t / record_dt_s) + 1
         k1 = math.ceil(t_seg_end / record_dt_s)
         t_eval = [k * record_dt_s for k in range(k0, k1) if t < k * record_dt_s < t_seg_end]
@@ -335,9 +335,24 @@ def _fly_separated(stage, t0, state, mass, parent, integ, record_dt_s, events):
                            np.array([y for _, y in samples]), snaps, impact)
 
 
-def _event_function(model, spec, u):
-    """The registry's event as a scipy-style ``g(t, y)`` with ``terminal`` and ``direction``."""
-    def g(t, y):
-        return spec.g(model, t, y, u)
-    g.terminal, g.direction = spec.terminal, spec.direction
-    return g
+def _event_functions(model, specs, u):
+    """The registry's events as scipy-style ``g(t, y)`` with ``terminal`` and ``direction``.
+
+    ``g(t, y, ydot)`` takes the derivative at (t, y) when the integrator has it (dopri5's last
+    stage is the derivative at the step's end: the max-q event needs no evaluation of its own
+    then), and the events of that one state share what they compute (the vertical speed of
+    apogee and max q): dopri5 hands every event the same fresh list for a step's end."""
+    memo: dict = {}
+    owner = [None]          # the state the memo belongs to
+
+    def make(spec):
+        def g(t, y, ydot=None):
+            if ydot is None:
+                return spec.g(model, t, y, u)
+            if owner[0] is not y:
+                memo.clear()
+                owner[0] = y
+            return spec.g(model, t, y, u, ydot, None, memo)
+        g.terminal, g.direction, g.takes_derivative = spec.terminal, spec.direction, True
+        return g
+    return [make(spec) for spec in specs]

@@ -6,7 +6,9 @@ Norsett and Wanner, *Solving ODEs I*, section II.4-II.6) written for a 13-14 ele
 scipy's per-step array overhead costs more than the derivative itself (bench/bench_core.py shows
 both). Events follow scipy's contract: ``g(t, y)`` with ``terminal`` and ``direction``; a sign
 change over an accepted step is located by Brent's method on the dense output. An event function
-with a true attribute ``disarmed`` is skipped (single-shot events stop costing evaluations).
+with a true attribute ``disarmed`` is skipped (single-shot events stop costing evaluations); one
+with a true ``takes_derivative`` is called ``g(t, y, ydot)`` at the end of each accepted step,
+with the derivative there (the first-same-as-last stage), and ``g(t, y)`` in root finding.
 """
 from __future__ import annotations
 
@@ -92,7 +94,9 @@ def integrate(f, t0: float, y0: list[float], t_end: float, *, rtol: float, atol:
     sol = Solution(t, y, 0, nfev, h)
     samples = list(sample_times)
     si = 0
-    g_prev = [ev(t, y) if not getattr(ev, 'disarmed', False) else 0.0 for ev in events]
+    with_ydot = [getattr(ev, 'takes_derivative', False) for ev in events]
+    g_prev = [0.0 if getattr(ev, 'disarmed', False) else (ev(t, y, k1) if w else ev(t, y))
+              for ev, w in zip(events, with_ydot)]
     while t < t_end:
         h = min(h, max_step, t_end - t)
         if t_end - (t + h) < 1e-12 * max(1.0, abs(t_end)):
@@ -130,7 +134,7 @@ def integrate(f, t0: float, y0: list[float], t_end: float, *, rtol: float, atol:
         for i, ev in enumerate(events):
             if getattr(ev, 'disarmed', False):
                 continue
-            g1 = ev(t_new, y_new)
+            g1 = ev(t_new, y_new, k7) if with_ydot[i] else ev(t_new, y_new)
             g0 = g_prev[i]
             rising, falling = g0 < 0.0 <= g1, g0 > 0.0 >= g1
             direction = getattr(ev, 'direction', 0.0)

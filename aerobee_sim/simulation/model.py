@@ -194,12 +194,16 @@ class FlightModel:
         """d(qbar)/dt = 0.5 V^2 drho/dh dh/dt + rho V dV/dt (the max-q event).
 
         V dV/dt = v . dv/dt in the rotating axes F too, because (omega x v) . v = 0. Pass the
-        derivative at ``x`` (and its altitude rate) when they are at hand.
+        derivative at ``x`` (with or without its aux, and the altitude rate) when it is at hand.
         """
         if xdot is None:
             xdot, aux = self.dynamics.free(t, x, u)
-        alt = aux.env.height_m
-        rho = aux.env.density_kg_m3
+        if aux is None:         # the derivative without its aux: the same sample of the air
+            alt = self.altitude(x)
+            rho = self.atmosphere(alt)[2]
+        else:
+            alt = aux.env.height_m
+            rho = aux.env.density_kg_m3
         drho_dh = (self.atmosphere(alt + 1.0)[2] - self.atmosphere(alt - 1.0)[2]) / 2.0
         v = x[self.layout.slices['velocity']]
         v_dot = xdot[self.layout.slices['velocity']]
