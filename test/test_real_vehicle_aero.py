@@ -1,9 +1,9 @@
 """The real Aerobee 150A (four tail fins, no canards; sustainer alone and with the booster).
 
-Tables of config/vehicle/aerobee_150a_real_{sustainer,booster_stack}_aero.yaml against the
-measured NASA TM X-55123 curves (centre of pressure: test/data/CP_*.csv, see CP_SOURCES.md;
-drag: config/aero/CD_*.csv), Barrowman's equations typed out by hand, and the generalised
-builder's geometry checks. The thesis table must stay bit-identical (last test).
+Tables of the stages of config/vehicle/aerobee_150a_two_stage.yaml (the sustainer alone, and the
+stack the booster stage tops) against the measured NASA TM X-55123 curves (centre of pressure:
+test/data/CP_*.csv, see CP_SOURCES.md; drag: config/aero/CD_*.csv), Barrowman's equations typed
+out by hand, and the generalised builder's geometry checks. The thesis table must stay bit-identical (last test).
 """
 import math
 from pathlib import Path
@@ -20,18 +20,27 @@ from aerobee_sim.vehicle.stability import centre_of_pressure_m
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).parent / 'data'
-SUSTAINER = ROOT / 'config' / 'vehicle' / 'aerobee_150a_real_sustainer_aero.yaml'
-STACK = ROOT / 'config' / 'vehicle' / 'aerobee_150a_real_booster_stack_aero.yaml'
+VEHICLE = ROOT / 'config' / 'vehicle' / 'aerobee_150a_two_stage.yaml'
+SUSTAINER, STACK = 'sustainer', 'booster'      # stages of VEHICLE (the booster's: the stack)
 TABLES = {SUSTAINER: ROOT / 'config' / 'aero' / 'aerobee_150a_real_sustainer.npz',
           STACK: ROOT / 'config' / 'aero' / 'aerobee_150a_real_stack.npz'}
 D = 0.381
-SREF = 0.11401       # reference.area_m2 of both vehicle files (pi 0.381^2 / 4, rounded)
+SREF = 0.11401       # reference.area_m2 of both stages (pi 0.381^2 / 4, rounded)
 BAND_CAL = 0.25
 
 
 @pytest.fixture(scope='module')
 def built():
-    return {v: builder.build_database(v) for v in (SUSTAINER, STACK)}
+    return {s: builder.build_database(VEHICLE, tree=_tree(s)) for s in (SUSTAINER, STACK)}
+
+
+def _tree(stage):
+    """The aerodynamic sections of a stage of VEHICLE (a fresh copy, free to edit)."""
+    return builder.stage_tree(VEHICLE, stage)
+
+
+def _geometry(stage):
+    return builder.load_geometry(VEHICLE, _tree(stage))
 
 
 def measured_cp(name):
@@ -135,11 +144,11 @@ def _ogive_nose_volume(ln, r):
 
 
 # ------------------------------------------------------------------ geometry of the builder
-def test_geometry_fin_sets_and_sections_from_the_vehicle_files():
-    sus = builder.load_geometry(SUSTAINER)
+def test_geometry_fin_sets_and_sections_from_the_vehicle_file():
+    sus = _geometry(SUSTAINER)
     assert [f.name for f in sus.fin_sets] == ['tail_fins'] and sus.canards is None
     assert sus.body.sections == () and sus.body.base_radius_m == 0.1905
-    stack = builder.load_geometry(STACK)
+    stack = _geometry(STACK)
     assert [f.name for f in stack.fin_sets] == ['tail_fins', 'booster_fins']
     assert stack.fin_set('booster_fins').body_radius_m == pytest.approx(0.1524, abs=1e-12)
     assert stack.tail_fins.body_radius_m == 0.1905
@@ -155,15 +164,11 @@ def test_geometry_fin_sets_and_sections_from_the_vehicle_files():
 
 def test_slender_body_normal_force_of_the_stack_is_set_by_its_base():
     # Munk: dN/dx ~ dA/dx, so the potential CN_a is 2 A_base/A_ref (boattail lift negative).
-    stack = builder.load_geometry(STACK)
+    stack = _geometry(STACK)
     a = np.radians([0.01])
     _, _, parts = body_normal_force(stack.body, 0.3, a, SREF)
     assert parts['cn_potential'][0] / math.sin(a[0]) == pytest.approx(
         2 * math.pi * 0.1524 ** 2 / SREF, rel=1e-6)          # 2 x 0.64 of the sustainer's
-
-
-def _tree(path):
-    return yaml.safe_load(Path(path).read_text())
 
 
 def _write(tmp_path, tree, name='v.yaml'):
@@ -213,7 +218,7 @@ def test_a_body_without_fins_builds(tmp_path):
 def test_boattail_pressure_drag_openrocket_fineness_rule(tmp_path):
     # OpenRocket 3.4.3: CD_base (A_fore - A_aft)/A_ref, times (3 - g)/2 for 1 < g < 3,
     # g = l/(d_fore - d_aft). The booster's g = 0.508/0.0762 = 6.7: no boattail drag.
-    stack = builder.load_geometry(STACK)
+    stack = _geometry(STACK)
     assert np.all(section_pressure_drag(stack.body, np.array([0.5, 2.0]), SREF) == 0.0)
     tree = _tree(STACK)
     sec = tree['geometry']['body']['sections']
@@ -266,7 +271,7 @@ def test_power_off_null_needs_a_jet_area_fraction(tmp_path):
     tree = _tree(STACK)
     del tree['aerodynamics']['jet_area_fraction']
     for key in ('drag_power_on_csv', 'drag_power_on_continuation_csv'):
-        tree['aerodynamics'][key] = str((STACK.parent / tree['aerodynamics'][key]).resolve())
+        tree['aerodynamics'][key] = str((VEHICLE.parent / tree['aerodynamics'][key]).resolve())
     with pytest.raises(ValueError, match='jet_area_fraction'):
         builder.build_database(_write(tmp_path, tree))
 
@@ -274,20 +279,20 @@ def test_power_off_null_needs_a_jet_area_fraction(tmp_path):
 def test_continuation_curve_counts_in_the_aero_inputs_digest(tmp_path):
     tree = _tree(STACK)
     for key in ('drag_power_on_csv', 'drag_power_on_continuation_csv'):
-        tree['aerodynamics'][key] = str((STACK.parent / tree['aerodynamics'][key]).resolve())
+        tree['aerodynamics'][key] = str((VEHICLE.parent / tree['aerodynamics'][key]).resolve())
     a = builder.aero_inputs_sha256(_write(tmp_path, tree, 'a.yaml'))
     tree['aerodynamics']['drag_power_on_continuation_csv'] = str(
-        (STACK.parent / '../aero/CD_sustainer_poweroff.csv').resolve())
+        (VEHICLE.parent / '../aero/CD_sustainer_poweroff.csv').resolve())
     b = builder.aero_inputs_sha256(_write(tmp_path, tree, 'b.yaml'))
     assert a != b
 
 
 # ------------------------------------------------------------------------ committed tables
-@pytest.mark.parametrize('vehicle', [SUSTAINER, STACK], ids=['sustainer', 'stack'])
-def test_committed_tables_are_current_and_equal_a_fresh_build(built, vehicle):
-    committed = AeroDatabase.load(TABLES[vehicle])
-    builder.check_database_current(vehicle, committed)
-    fresh = built[vehicle]
+@pytest.mark.parametrize('stage', [SUSTAINER, STACK], ids=['sustainer', 'stack'])
+def test_committed_tables_are_current_and_equal_a_fresh_build(built, stage):
+    committed = AeroDatabase.load(TABLES[stage])
+    builder.check_database_current(VEHICLE, committed, tree=_tree(stage))
+    fresh = built[stage]
     for key in COEFFICIENT_KEYS:
         assert np.array_equal(committed.coefficient(key), fresh.coefficient(key)), key
 

@@ -63,20 +63,22 @@ def test_ogive_cylinder_matches_datcom_charts(afterbody):
         assert x_cp / length == pytest.approx(xcp_chart, abs=0.02)
 
 
-def test_sose_is_selectable_and_off_by_default(tmp_path):
-    sustainer = builder.Path(__file__).resolve().parents[1] / 'config' / 'vehicle' \
-        / 'aerobee_150a_real_sustainer_aero.yaml'
-    assert builder.load_geometry(sustainer).body.supersonic_lift == 'slender_body'
-    text = sustainer.read_text()
-    bad = tmp_path / 'v.yaml'
-    bad.write_text(text + '  body_supersonic_lift: van_dyke\n')
+def test_sose_is_selectable_and_off_by_default():
+    vehicle = builder.Path(__file__).resolve().parents[1] / 'config' / 'vehicle' \
+        / 'aerobee_150a_two_stage.yaml'
+
+    def sustainer(lift=None):
+        tree = builder.stage_tree(vehicle, 'sustainer')
+        if lift is not None:
+            tree['aerodynamics']['body_supersonic_lift'] = lift
+        return builder.load_geometry(vehicle, tree)
+
+    assert sustainer().body.supersonic_lift == 'slender_body'
     with pytest.raises(ValueError, match='aerodynamics.body_supersonic_lift'):
-        builder.load_geometry(bad)
-    good = tmp_path / 'w.yaml'
-    good.write_text(text + '  body_supersonic_lift: second_order_shock_expansion\n')
-    body = builder.load_geometry(good).body
+        sustainer('van_dyke')
+    body = sustainer('second_order_shock_expansion').body
     a = np.radians([0.0, 0.5, 10.0, 120.0])
-    slender = builder.load_geometry(sustainer).body
+    slender = sustainer().body
     for m in (0.5, 1.2):                         # slender-body theory up to the join
         assert np.array_equal(body_normal_force(body, m, a, 0.114)[0],
                               body_normal_force(slender, m, a, 0.114)[0])

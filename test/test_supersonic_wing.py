@@ -21,7 +21,7 @@ from aerobee_sim.vehicle.aero import builder
 from aerobee_sim.vehicle.aero.components.fins import FinSet
 from aerobee_sim.vehicle.aero.components.supersonic_wing import lift_slope_and_centre
 
-# Aerobee 150A tail fins (config/vehicle/aerobee_150a_real_sustainer_aero.yaml): two panels
+# Aerobee 150A tail fins (config/vehicle/aerobee_150a_two_stage.yaml, both stages): two panels
 # joined at the root, 45 deg leading edge.
 CR, CT, S = 0.989584, 0.6858, 0.409702
 
@@ -101,13 +101,13 @@ def test_linear_theory_lowers_the_low_supersonic_fin_lift():
 
 
 def test_unknown_fin_method_refused_naming_the_key(tmp_path):
-    text = (builder.Path(__file__).resolve().parents[1] / 'config' / 'vehicle'
-            / 'aerobee_150a_real_sustainer_aero.yaml').read_text()
-    bad = tmp_path / 'v.yaml'
-    bad.write_text(text.replace('fin_supersonic_lift: linear_theory',
-                                'fin_supersonic_lift: busemann'))
+    vehicle = (builder.Path(__file__).resolve().parents[1] / 'config' / 'vehicle'
+               / 'aerobee_150a_two_stage.yaml')
+    tree = builder.stage_tree(vehicle, 'sustainer')
+    assert tree['aerodynamics']['fin_supersonic_lift'] == 'linear_theory'
+    tree['aerodynamics']['fin_supersonic_lift'] = 'busemann'
     with pytest.raises(ValueError, match='aerodynamics.fin_supersonic_lift'):
-        builder.load_geometry(bad)
+        builder.load_geometry(vehicle, tree)
 
 
 def test_linear_theory_needs_a_supersonic_trailing_edge():

@@ -9,10 +9,42 @@
 #   [ORK]  openrocket/aerobee-150A.ork: OpenRocket reconstruction (component lengths, positions).
 #   [RSE]  openrocket/2.5-KS-18000.rse and aerobee150A_sustainer.rse: the thrust curves.
 #
-# The aerodynamic sections (reference, geometry, aerodynamics) of each stage are those of
-# aerobee_150a_real_sustainer_aero.yaml and aerobee_150a_real_booster_stack_aero.yaml, where
-# their sources and choices are given; the loader refuses this file if they stop matching the
-# tables they were built from.
+# The aerodynamic sections (reference, geometry, aerodynamics) of each stage are the one source
+# of the real vehicle's aerodynamic geometry: `build_aero THIS_FILE --stage booster|sustainer`
+# (make aero-real) builds the tables from them, the CP validation of docs/aerodynamics.md
+# section 7 reads them, and the loader refuses this file if they stop matching the tables.
+# Aerodynamic choices where the sources disagree (data README "known inconsistencies"):
+#   * Sustainer length: [NASA] 288.97 in = 7.339838 m, because the measured CD and CP the tables
+#     are checked against belong to that vehicle. [ORK] is 7.688 m (15 in payload extension;
+#     with a 10 in one it would still be 7.561 m, so the .ork cannot be made to match by the
+#     extension alone). We keep [ORK]'s nose and fins and put the fins' trailing edge on the
+#     base, as [ORK] does ("position bottom 0"); the forward cylinder takes up the difference.
+#   * Diameter 0.381 m (15 in): [ORK] aft radius 0.1905 m and the [NASA] reference area
+#     (mass_breakdown.yaml's 0.38 m is rounded); reference area pi 0.381^2/4, moments about the
+#     nose tip.
+#   * Sustainer fins: [ORK]'s trapezoid (4, root 0.989584 m, tip 0.6858 m, span 0.409702 m,
+#     sweep length 0.409702 m (45 deg leading edge), thickness 0.02794 m), not the thesis'
+#     1.0414/0.6604/0.673 m; edge profile sharp (assumed, as the thesis; [ORK] says "square");
+#     'x' layout (phi' = 0 between fins) as the thesis.
+#   * Booster, from [ORK] (the only source with its geometry; [MB] gives a length of 1.98 m and
+#     a diameter "0.0 #?"): a conical transition (boattail) 0.508 m long from the sustainer's
+#     0.381 m to the booster's 0.3048 m (12 in), then the booster case, a 0.3048 m cylinder
+#     1.5494 m long: 2.0574 m of body. [ORK]'s 0.254 m nozzle (an inner tube, 2.31 m overall)
+#     is not body outline: the body ends at 9.397238 m. Four fins, root 0.762 m, tip 0.4064 m,
+#     span 0.3556 m, sweep length 0.3556 m, 0.0254 m thick, their trailing edge 0.127 m aft of
+#     the booster's base ("position bottom 0.127", beside the nozzle), aligned with the
+#     sustainer fins (assumed).
+#   * Drag: [NASA] Fig. 1. The stack: "vehicle plus booster" to Mach 0.8 (it flies powered: both
+#     motors burn from lift-off until the booster separates near Mach 0.9); above, the measured
+#     sustainer curve (same forebody, so the same transonic drag rise) plus the booster's
+#     increment at Mach 0.8 held constant (0.4660 - 0.3553 = 0.1107); past its end (6.9) the
+#     stack's build-up, scaled to meet it. No power-off curve exists (the stack never coasts):
+#     power off = power on + the base drag of the jet's share of the booster base, that share
+#     geometric from [ORK]: nozzle outer radius 0.1016 m over the case radius 0.1524 m,
+#     (0.1016/0.1524)^2 = 0.444.
+#   * fin_supersonic_lift: linear_theory (both stages): the fins' supersonic slope and CP from
+#     linear lifting-surface theory of their planforms (Mach box; docs/aerodynamics.md
+#     section 3), not Ackeret's 4/beta with the rectangular-tip loss.
 #
 # Mass layout (a stated reconstruction: no source gives every station of the 288.97 in vehicle):
 #   * [NASA]'s 7.339838 m sustainer is 0.348336 m shorter than [ORK]'s 7.688174 m. Of that, 5 in
@@ -34,8 +66,8 @@
 #   * The booster: [MB] 153.314 kg loaded with 118.841 kg of propellant (not [RSE]'s 119.0 kg:
 #     [MB] is the mass source, [RSE] the thrust source); its 34.473 kg of structure as [ORK]'s
 #     fin set (12.70058636 kg, possibly copied from the sustainer's, the data README says) and
-#     the rest as the case tube; body outline as in the stack's aero file (2.0574 m, [ORK], not
-#     [MB]'s 1.98 m).
+#     the rest as the case tube; body outline as the booster stage's geometry (2.0574 m, [ORK],
+#     not [MB]'s 1.98 m).
 #   * Propellant tanks (and the grain) keep their CG as they empty, as the thesis' tanks do.
 name: Aerobee 150A (two stages, real vehicle)
 
@@ -70,7 +102,7 @@ stages:
         edge_profile: sharp
         roll_angles_deg: [45, 135, 225, 315]
         # The sustainer's cant spins the stack as well (the table's roll forcing is that of
-        # this set); [ORK]'s 2.5 deg booster-fin cant is not represented (the stack's aero file).
+        # this set).
         cant_deg: 0.0975
       booster_fins:
         count: 4
@@ -82,7 +114,8 @@ stages:
         thickness_m: 0.0254
         edge_profile: sharp
         roll_angles_deg: [45, 135, 225, 315]
-        cant_deg: 0.0
+        cant_deg: 0.0     # [ORK] 2.5 deg, but the table's roll forcing (cll_delta) is per radian
+                          # of tail-fin cant only; a booster spin-up is not represented
     aerodynamics:
       database: ../aero/aerobee_150a_real_stack.npz
       use_measured_drag: true
@@ -90,7 +123,7 @@ stages:
       drag_power_on_continuation_csv: ../aero/CD_sustainer_poweron.csv
       drag_power_off_csv: null
       jet_area_fraction: 0.444
-      fin_supersonic_lift: linear_theory   # as aerobee_150a_real_booster_stack_aero.yaml
+      fin_supersonic_lift: linear_theory
     mass:
       booster_case:         # [MB] structure 153.314 - 118.841 - fins, as the case tube [ORK]
         mass_kg: 21.77241364
@@ -158,7 +191,7 @@ stages:
       use_measured_drag: true
       drag_power_on_csv: ../aero/CD_sustainer_poweron.csv
       drag_power_off_csv: ../aero/CD_sustainer_poweroff.csv
-      fin_supersonic_lift: linear_theory   # as aerobee_150a_real_sustainer_aero.yaml
+      fin_supersonic_lift: linear_theory
     mass:
       nose_cone:            # [MB] aluminium shell; thin tangent-ogive shell CG (0.624 L)
         mass_kg: 7.71107

@@ -46,8 +46,8 @@ DEFAULT_JET_AREA_FRACTION = 0.27     # used only without measured drag curves
 FIN_SUPERSONIC_LIFT_KEY = 'fin_supersonic_lift'
 DEFAULT_FIN_SUPERSONIC_LIFT = 'ackeret'
 #: Supersonic body-lift model (`components.body.BODY_SUPERSONIC_METHODS`): 'slender_body' keeps
-#: the thesis table and is what the real vehicle files use; 'second_order_shock_expansion' is the
-#: NACA Report 1328 alternative (docs/aerodynamics.md section 7).
+#: the thesis table and is what the real vehicle's stages use; 'second_order_shock_expansion' is
+#: the NACA Report 1328 alternative (docs/aerodynamics.md section 7).
 BODY_SUPERSONIC_LIFT_KEY = 'body_supersonic_lift'
 DEFAULT_BODY_SUPERSONIC_LIFT = 'slender_body'
 

@@ -1,7 +1,7 @@
 """Second-order shock-expansion normal-force slope and CP of a pointed ogive-cylinder at small alpha.
 
 An optional supersonic body-lift model (`aerodynamics.body_supersonic_lift:
-second_order_shock_expansion`); the default, and the real vehicle files, keep the slender-body
+second_order_shock_expansion`); the default, and the real vehicle's stages, keep the slender-body
 value CN_a = 2 (docs/aerodynamics.md section 7 says why: with the afterbody carry-over this
 method, like DATCOM's chart, predicts, the real sustainer's CP lands 0.3-0.9 cal forward of the
 measured one).

@@ -3,9 +3,10 @@
 ``python -m aerobee_sim.vehicle.aero.components.validation --plot
 docs/img/aero_cp_real_vehicle.png`` prints the error per Mach (calibers of 0.381 m, + = our CP
 aft of the measured one) of the committed tables
-``config/aero/aerobee_150a_real_{sustainer,stack}.npz`` (``--rebuild``: fresh builds of their
-vehicle files; ``--set KEY=VALUE``: rebuilt with ``aerodynamics.KEY`` overridden, a model variant)
-and draws the comparison of docs/aerodynamics.md.
+``config/aero/aerobee_150a_real_{sustainer,stack}.npz`` (``--rebuild``: fresh builds from the
+stages of ``config/vehicle/aerobee_150a_two_stage.yaml``, the one source of the real vehicle's
+geometry; ``--set KEY=VALUE``: rebuilt with the stages' ``aerodynamics.KEY`` overridden, a model
+variant) and draws the comparison of docs/aerodynamics.md.
 
 Measured curves: Pressly, E. C., et al., *Sounding Rockets*, NASA TM X-55123 (1965), App. A,
 Fig. 3, p. 60 (open-aerospace/Aerobee-150 data set; copies in test/data/, see CP_SOURCES.md).
@@ -21,11 +22,13 @@ import numpy as np
 INCH_M = 0.0254
 ROOT = Path(__file__).resolve().parents[4]
 
-#: (title, vehicle file, committed table, measured CP curve), relative to the repository.
+#: The real vehicle's file; each case is the table of the stack one of its stages tops.
+VEHICLE = 'config/vehicle/aerobee_150a_two_stage.yaml'
+#: (title, stage of `VEHICLE`, committed table, measured CP curve), relative to the repository.
 CASES = (
-    ('sustainer', 'config/vehicle/aerobee_150a_real_sustainer_aero.yaml',
+    ('sustainer', 'sustainer',
      'config/aero/aerobee_150a_real_sustainer.npz', 'test/data/CP_sustainer.csv'),
-    ('sustainer + booster', 'config/vehicle/aerobee_150a_real_booster_stack_aero.yaml',
+    ('sustainer + booster', 'booster',
      'config/aero/aerobee_150a_real_stack.npz', 'test/data/CP_wbooster.csv'),
 )
 
@@ -45,11 +48,12 @@ def cp_errors_cal(db, mach, x_measured_m) -> np.ndarray:
 
 
 def main(argv=None) -> int:
-    from aerobee_sim.vehicle.aero.builder import build_database
+    from aerobee_sim.vehicle.aero.builder import build_database, stage_tree
     from aerobee_sim.vehicle.aero.database import AeroDatabase
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--rebuild', action='store_true',
-                        help='build the tables from the vehicle files instead of loading them')
+                        help='build the tables from the stages of the vehicle file instead of '
+                             'loading them')
     parser.add_argument('--plot', type=Path, default=None, help='write the comparison PNG')
     parser.add_argument('--every', type=int, default=1, help='print every n-th Mach')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
@@ -58,18 +62,16 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     overrides = dict(item.split('=', 1) for item in args.set)
     panels = []
-    for title, vehicle, table, curve in CASES:
-        if overrides:
-            import yaml
-            tree = yaml.safe_load((ROOT / vehicle).read_text())
-            tree.setdefault('aerodynamics', {}).update(overrides)
+    vehicle = ROOT / VEHICLE
+    for title, stage, table, curve in CASES:
+        if overrides or args.rebuild:
+            tree = stage_tree(vehicle, stage)
+            tree['aerodynamics'] = dict(tree.get('aerodynamics') or {}, **overrides)
             try:
-                db = build_database(ROOT / vehicle, tree=tree)
+                db = build_database(vehicle, tree=tree)
             except ValueError as exc:
                 print(f'{title}: not built with {overrides}: {exc}')
                 continue
-        elif args.rebuild:
-            db = build_database(ROOT / vehicle)
         else:
             db = AeroDatabase.load(ROOT / table)
         mach, x = read_cp_curve(ROOT / curve)
