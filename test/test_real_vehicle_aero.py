@@ -64,8 +64,10 @@ def test_stack_cp_within_quarter_caliber_of_measured_at_every_mach(built):
 
 
 @pytest.mark.xfail(strict=True, reason='open: Mach 0.9 (+0.30), 1.3-1.4 (-0.28) and 2.9-5.2 '
-                                        '(up to +0.37 cal at Mach 3.7-3.9) miss the band '
-                                        '(docs/aerodynamics.md section 7)')
+                                        '(up to +0.37 cal at Mach 3.7-3.9) miss the band; the '
+                                        'curve asks the supersonic body lift and the fin-body '
+                                        'interference for changes no published method gives '
+                                        'together (docs/aerodynamics.md section 7)')
 def test_sustainer_cp_within_quarter_caliber_of_measured_at_every_mach(built):
     mach, err = cp_errors_cal(built[SUSTAINER], 'CP_sustainer.csv')
     assert np.all(np.abs(err) <= BAND_CAL), dict(zip(mach, err.round(3)))
@@ -82,6 +84,20 @@ def test_sustainer_cp_error_as_documented(built):
     assert np.all(np.abs(err[ok]) <= BAND_CAL), dict(zip(mach[ok], err[ok].round(3)))
     assert np.abs(err).max() <= 0.38
     assert np.all(err[aft] > 0.0) and np.all(err[fwd] < 0.0)
+
+
+def test_demand_diagnosis_is_consistent_with_the_table(built):
+    # validation --demand splits the table's CP into body and fins (docs/aerodynamics.md
+    # section 7): on the table's Mach grid their sum is the table's CP, and a CP equal to the
+    # measured one would ask for the components as built (factor 1).
+    from aerobee_sim.vehicle.aero.components.validation import component_slopes, demand_lines
+    geom = _geometry(SUSTAINER)
+    for m in (0.5, 2.0, 3.5, 6.0):
+        (cb, xb), (cf, xf) = component_slopes(geom, m)
+        x = (cb * xb + cf * xf) / (cb + cf)
+        assert x == pytest.approx(centre_of_pressure_m(built[SUSTAINER], m), abs=1e-6), m
+        line = demand_lines(geom, [m], [x])[1].split()
+        assert float(line[-2]) == pytest.approx(cb, abs=0.01) and float(line[-1]) == 1.0
 
 
 # --------------------------------------------------------------- Barrowman by hand, Mach 0.3

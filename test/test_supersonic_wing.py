@@ -94,6 +94,21 @@ def test_linear_theory_fins_are_continuous_and_equal_diederich_subsonic():
     assert 0.5 * (x + xr) == pytest.approx(lin.x_mac_le_m + 0.5 * lin.mac_m)
 
 
+@pytest.mark.parametrize('mach', [1.25, 1.3, 1.35, 1.4, 1.45])
+def test_transonic_join_agrees_with_the_mach_box_of_subsonic_leading_edges(mach):
+    # Below M_hi = 1.46 the leading edge is subsonic and the builder joins Diederich (Mach 0.9)
+    # to linear theory (M_hi) by a cubic Hermite. The Mach box solved there all the same (its
+    # subsonic-edge results checked on the delta wing above) gives the same slope within 1.5 %
+    # and a CP no further aft (found 6 cm forward at Mach 1.25 to 6 mm at 1.35): the join is not
+    # what leaves the sustainer's CP forward of the measured one at Mach 1.3-1.4, and linear
+    # theory there would move it further forward (docs/aerodynamics.md section 7).
+    lin = _fins('linear_theory')
+    assert mach < lin.linear_theory_min_mach()
+    cna, x_cp = lift_slope_and_centre(mach, CR, CT, S, S)
+    assert lin.cna_panel(mach) == pytest.approx(float(cna), rel=0.015)
+    assert lin.x_root_le_m + float(x_cp) <= float(lin.x_cp_linear_m(mach)) + 0.005
+
+
 def test_linear_theory_lowers_the_low_supersonic_fin_lift():
     lin, ack = _fins('linear_theory'), _fins('ackeret')
     assert lin.cna_panel(1.5) < 0.8 * ack.cna_panel(1.5)

@@ -47,6 +47,35 @@ def cp_errors_cal(db, mach, x_measured_m) -> np.ndarray:
     return (ours - np.asarray(x_measured_m)) / db.lref_m
 
 
+def component_slopes(geom, mach: float, alpha_rad: float = np.radians(0.5)):
+    """((CN_a, CP station) of the body alone, (CN_a, CP station) of all fin sets) of the builder's
+    component models at ``mach``: the secant slopes between alpha' = 0 and ``alpha_rad`` (as
+    `stability.centre_of_pressure_m`), phi' = 0, per the vehicle's reference area."""
+    from .body import body_normal_force
+    cn_b, cm_b, _ = body_normal_force(geom.body, mach, np.array([alpha_rad]), geom.sref_m2)
+    body = (cn_b[0] / alpha_rad, -cm_b[0] * geom.body.diameter_m / cn_b[0])
+    u, w, ph = np.array([np.cos(alpha_rad)]), np.array([np.sin(alpha_rad)]), np.array([0.0])
+    cn_f = cm_f = 0.0
+    for fins in geom.fin_sets:
+        f = fins.forces(mach, u, w, ph, geom.sref_m2, geom.lref_m, geom.x_ref_m)
+        cn_f, cm_f = cn_f + f['cn'][0], cm_f + f['cm'][0]
+    return body, (cn_f / alpha_rad, geom.x_ref_m - cm_f * geom.lref_m / cn_f)
+
+
+def demand_lines(geom, mach, x_measured_m) -> list[str]:
+    """What the measured CP asks of each component when the other is kept as built: the body's
+    CN_a at its own CP station (fins as built), or the factor on the fins' CN_a (body as built).
+    A diagnosis of which component would have to change and by how much, never an input."""
+    lines = ['  Mach   body CN_a @ x [m]   fins CN_a @ x [m]   measured x   body CN_a asked   '
+             'fin factor asked']
+    for m, xm in zip(mach, x_measured_m):
+        (cb, xb), (cf, xf) = component_slopes(geom, float(m))
+        lines.append(f'  {m:5.3f}  {cb:5.2f} @ {xb:5.3f}       {cf:6.2f} @ {xf:5.3f}      '
+                     f'{xm:6.3f}        {cf * (xf - xm) / (xm - xb):5.2f}             '
+                     f'{cb * (xm - xb) / (cf * (xf - xm)):5.3f}')
+    return lines
+
+
 def main(argv=None) -> int:
     from aerobee_sim.vehicle.aero.builder import build_database, stage_tree
     from aerobee_sim.vehicle.aero.database import AeroDatabase
@@ -56,6 +85,10 @@ def main(argv=None) -> int:
                              'loading them')
     parser.add_argument('--plot', type=Path, default=None, help='write the comparison PNG')
     parser.add_argument('--every', type=int, default=1, help='print every n-th Mach')
+    parser.add_argument('--demand', action='store_true',
+                        help='also print, per Mach, what the measured CP asks of the body (its '
+                             'CN_a, fins as built) or of the fins (a factor on their CN_a, body '
+                             'as built), from the component models of the vehicle file')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='rebuild with aerodynamics.KEY = VALUE (a model variant, e.g. '
                              'body_supersonic_lift=second_order_shock_expansion); repeatable')
@@ -80,6 +113,14 @@ def main(argv=None) -> int:
               f'{mach[np.argmax(np.abs(err))]:g}')
         for m, xm, e in list(zip(mach, x, err))[::args.every]:
             print(f'  Mach {m:5.3f}  measured {xm:6.3f} m  error {e:+.3f} cal')
+        if args.demand:
+            from aerobee_sim.vehicle.aero.builder import load_geometry
+            tree = stage_tree(vehicle, stage)
+            tree['aerodynamics'] = dict(tree.get('aerodynamics') or {}, **overrides)
+            geom = load_geometry(vehicle, tree)
+            print(f'{title}: what the measured CP asks of each component')
+            for line in demand_lines(geom, mach[::args.every], x[::args.every]):
+                print(line)
         panels.append((title, db, (mach, x)))
     if args.plot is not None:
         from .plots import write_cp_comparison
