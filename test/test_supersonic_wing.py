@@ -21,7 +21,7 @@ from aerobee_sim.vehicle.aero import builder
 from aerobee_sim.vehicle.aero.components.fins import FinSet
 from aerobee_sim.vehicle.aero.components.supersonic_wing import lift_slope_and_centre
 
-# Aerobee 150A tail fins (config/vehicle/aerobee_150a_real_sustainer_aero.yaml): two panels
+# Aerobee 150A tail fins (config/vehicle/aerobee_150a_two_stage.yaml, both stages): two panels
 # joined at the root, 45 deg leading edge.
 CR, CT, S = 0.989584, 0.6858, 0.409702
 
@@ -94,6 +94,21 @@ def test_linear_theory_fins_are_continuous_and_equal_diederich_subsonic():
     assert 0.5 * (x + xr) == pytest.approx(lin.x_mac_le_m + 0.5 * lin.mac_m)
 
 
+@pytest.mark.parametrize('mach', [1.25, 1.3, 1.35, 1.4, 1.45])
+def test_transonic_join_agrees_with_the_mach_box_of_subsonic_leading_edges(mach):
+    # Below M_hi = 1.46 the leading edge is subsonic and the builder joins Diederich (Mach 0.9)
+    # to linear theory (M_hi) by a cubic Hermite. The Mach box solved there all the same (its
+    # subsonic-edge results checked on the delta wing above) gives the same slope within 1.5 %
+    # and a CP no further aft (found 6 cm forward at Mach 1.25 to 6 mm at 1.35): the join is not
+    # what leaves the sustainer's CP forward of the measured one at Mach 1.3-1.4, and linear
+    # theory there would move it further forward (docs/aerodynamics.md section 7).
+    lin = _fins('linear_theory')
+    assert mach < lin.linear_theory_min_mach()
+    cna, x_cp = lift_slope_and_centre(mach, CR, CT, S, S)
+    assert lin.cna_panel(mach) == pytest.approx(float(cna), rel=0.015)
+    assert lin.x_root_le_m + float(x_cp) <= float(lin.x_cp_linear_m(mach)) + 0.005
+
+
 def test_linear_theory_lowers_the_low_supersonic_fin_lift():
     lin, ack = _fins('linear_theory'), _fins('ackeret')
     assert lin.cna_panel(1.5) < 0.8 * ack.cna_panel(1.5)
@@ -101,13 +116,13 @@ def test_linear_theory_lowers_the_low_supersonic_fin_lift():
 
 
 def test_unknown_fin_method_refused_naming_the_key(tmp_path):
-    text = (builder.Path(__file__).resolve().parents[1] / 'config' / 'vehicle'
-            / 'aerobee_150a_real_sustainer_aero.yaml').read_text()
-    bad = tmp_path / 'v.yaml'
-    bad.write_text(text.replace('fin_supersonic_lift: linear_theory',
-                                'fin_supersonic_lift: busemann'))
+    vehicle = (builder.Path(__file__).resolve().parents[1] / 'config' / 'vehicle'
+               / 'aerobee_150a_two_stage.yaml')
+    tree = builder.stage_tree(vehicle, 'sustainer')
+    assert tree['aerodynamics']['fin_supersonic_lift'] == 'linear_theory'
+    tree['aerodynamics']['fin_supersonic_lift'] = 'busemann'
     with pytest.raises(ValueError, match='aerodynamics.fin_supersonic_lift'):
-        builder.load_geometry(bad)
+        builder.load_geometry(vehicle, tree)
 
 
 def test_linear_theory_needs_a_supersonic_trailing_edge():
