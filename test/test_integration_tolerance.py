@@ -140,3 +140,47 @@ def test_the_shipped_dispersion_tolerances_keep_the_integration_error_far_below_
         assert abs(got['apogee_m'] - ref['apogee_m']) < 20.0
         own, reason, _ = fly_sample(scenario, overrides, names)      # the scenario's settings
         assert not reason and got['nfev'] < 0.5 * own['nfev']
+
+
+def test_step_loads_are_the_loads_at_the_accepted_steps():
+    """Against an independent fact of the flight: the max-q event, located by root finding on
+    d(qbar)/dt, is the ascent's largest dynamic pressure, so no accepted step of the ascent
+    may exceed it, and the steps next to it come within a fraction of a percent."""
+    from aerobee_sim.simulation.batch import run_flight
+    sc = load_scenario(SCENARIOS / 'nonrolling_1hz.yaml')
+    r = run_flight(sc, record_dt_s=5.0, with_snapshots=False)
+    steps = r.step_loads
+    assert steps.shape[1] == 4 and len(steps) > 500
+    assert (steps[1:, 0] > steps[:-1, 0]).all()
+    mq = r.event('max_q')
+    ascent = steps[steps[:, 0] <= r.event('apogee').t_s]
+    assert ascent[:, 1].max() <= mq.snapshot.dynamic_pressure_pa * (1 + 1e-9)
+    near = ascent[abs(ascent[:, 0] - mq.t_s) < 0.5, 1]
+    assert near.max() > 0.995 * mq.snapshot.dynamic_pressure_pa
+    # Mach and alpha' at the step closest to burnout against the burnout event's snapshot
+    b = r.event('burnout')
+    k = int(abs(steps[:, 0] - b.t_s).argmin())
+    assert abs(steps[k, 0] - b.t_s) < 0.2
+    assert steps[k, 2] == pytest.approx(b.snapshot.mach, rel=2e-2)
+    rk45 = run_flight(load_scenario(SCENARIOS / 'nonrolling_1hz.yaml',
+                                    {'integration.method': 'RK45', 'integration.t_max_s': 3.0}),
+                      record_dt_s=1.0, with_snapshots=False)
+    assert rk45.step_loads.shape == (0, 4)
+
+
+def test_on_step_comes_right_after_the_evaluation_at_the_step_end():
+    last = []
+    seen = []
+
+    def f(t, y):
+        last[:] = [t, list(y)]
+        return _decay_and_small_oscillator(t, y)
+
+    def on_step(t, y):
+        seen.append((t, list(y)) == (last[0], last[1]))
+
+    def top(t, y):
+        return y[2]
+    sol = integrate(f, 0.0, [1.0, 1e-6, 0.0], 5.0, rtol=1e-6, atol=1e-9, max_step=0.5,
+                    events=[top], sample_times=[0.7, 2.2], on_step=on_step)
+    assert sol.status == 0 and len(seen) > 10 and all(seen)

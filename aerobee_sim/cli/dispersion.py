@@ -70,8 +70,9 @@ def main(argv: list[str] | None = None) -> int:
                                                        'the samples per worker, at most 8)')
     parser.add_argument('--set', action='append', default=[], metavar='KEY=VALUE',
                         help='override a scenario field for the whole run (as flight --set)')
-    parser.add_argument('--record-dt', type=float, default=0.5,
-                        help='sampling of each flight for its maxima [s] (0.5)')
+    parser.add_argument('--record-dt', type=float, default=2.0,
+                        help='sampling of each flight\'s record [s] (2; the maxima come from '
+                             'every integration step with DOPRI5, from this record otherwise)')
     parser.add_argument('--no-progress', action='store_true', help='no progress bar')
     parser.add_argument('--no-plots', action='store_true', help='no PNG plots')
     args = parser.parse_args(argv)

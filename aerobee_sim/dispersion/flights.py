@@ -37,23 +37,29 @@ def reduce_flight(result, stage_names):
     if apo is not None:
         out['apogee_m'] = apo.snapshot.altitude_m
         out['apogee_t_s'] = apo.t_s
-    snaps = list(result.snapshots) + [e.snapshot for e in result.events
-                                      if e.snapshot.launched]
     max_q = result.event('max_q')
     if max_q is not None:
         out['max_q_ascent_pa'] = max_q.snapshot.dynamic_pressure_pa
-    if snaps:
+    # (t, qbar, Mach, alpha') at the events, the recorded samples and every accepted integration
+    # step (DOPRI5): a weathercock oscillation of a few hertz needs the steps
+    points = [(s.t_s, s.dynamic_pressure_pa, s.mach, s.alpha_total_rad)
+              for s in [e.snapshot for e in result.events] + list(result.snapshots)
+              if s.launched]
+    points += [tuple(row) for row in result.step_loads.tolist()]
+    if points:
         # the whole flight's maxima include the re-entry of the sustainer
-        out['max_q_pa'] = max(s.dynamic_pressure_pa for s in snaps)
-        out['max_mach'] = max(s.mach for s in snaps)
-        # alpha' where it loads the vehicle: near apogee the airspeed vanishes and alpha' is
-        # any angle up to 180 deg without consequence
-        loaded = [s for s in snaps if s.dynamic_pressure_pa >= ALPHA_MIN_QBAR_PA]
-        out['max_alpha_deg'] = math.degrees(max((s.alpha_total_rad for s in loaded),
-                                                default=0.0))
+        out['max_q_pa'] = max(p[1] for p in points)
+        out['max_mach'] = max(p[2] for p in points)
+        # alpha' in free flight where it loads the vehicle: on the rail the launcher holds the
+        # rocket (a crosswind gives a large alpha' at a low airspeed there), and near apogee the
+        # airspeed vanishes and alpha' is any angle up to 180 deg without consequence
+        clear = result.event('tower_clear')
+        t_free = clear.t_s if clear is not None else 0.0
+        loaded = [p for p in points if p[1] >= ALPHA_MIN_QBAR_PA and p[0] >= t_free]
+        out['max_alpha_deg'] = math.degrees(max((p[3] for p in loaded), default=0.0))
         t_apo = apo.t_s if apo is not None else math.inf
         out['max_alpha_ascent_deg'] = math.degrees(max(
-            (s.alpha_total_rad for s in loaded if s.t_s <= t_apo), default=0.0))
+            (p[3] for p in loaded if p[0] <= t_apo), default=0.0))
     burnout = result.event('burnout')
     if burnout is not None:
         out['burnout_speed_m_s'] = burnout.snapshot.speed_m_s
@@ -103,7 +109,7 @@ def trajectory(result, every_s: float):
     return np.asarray(rows)
 
 
-def fly_sample(scenario_path, overrides, stage_names, record_dt_s: float = 0.5,
+def fly_sample(scenario_path, overrides, stage_names, record_dt_s: float = 2.0,
                fan_dt_s: float = 2.0, scenario_overrides=None):
     """(outcomes, reason, trajectory) of one sample; never raises: an error is a reason."""
     try:
@@ -120,7 +126,7 @@ def fly_sample(scenario_path, overrides, stage_names, record_dt_s: float = 0.5,
     return out, reason, traj
 
 
-def fly_batch(scenario_path, batch, stage_names, record_dt_s=0.5, fan_dt_s=2.0,
+def fly_batch(scenario_path, batch, stage_names, record_dt_s=2.0, fan_dt_s=2.0,
               scenario_overrides=None):
     """One Dask task: ``batch`` = [(index, drawn numbers, overrides), ...] -> a list of
     (index, drawn numbers, outcomes, reason, trajectory), the task's wall time, the process

@@ -126,7 +126,7 @@ def _connect(scheduler, workers):
 def run_dispersion(scenario, samples: int, out, *, dispersion='aerobee150a', seed: int = 0,
                    scheduler: str | None = None, workers: int | None = None,
                    batch_size: int | None = None, progress: bool = True,
-                   overrides: dict[str, Any] | None = None, record_dt_s: float = 0.5,
+                   overrides: dict[str, Any] | None = None, record_dt_s: float = 2.0,
                    fan_dt_s: float = 2.0, plots: bool = True, client=None) -> DispersionRun:
     """Fly ``samples`` dispersed copies of ``scenario`` (see the module docstring).
 

@@ -37,6 +37,10 @@ class FlightResult:
     aero_clamp_count: int = 0            # derivative evaluations whose Mach left the table
     ended_by: str = ''                   # 'impact' or 't_max'
     separated: list = field(default_factory=list)   # SeparatedFlight of each lower stage
+    # (n_steps, 4): t [s], dynamic pressure [Pa], Mach, alpha' [rad] of the flying body at the
+    # end of every accepted step of the DOPRI5 integrator (the loads of its last stage, at the
+    # solution), for maxima that a sampled record would miss; empty for the scipy methods.
+    step_loads: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))
 
     def event(self, name: str) -> Event | None:
         """The first event of that name, or None."""
@@ -135,12 +139,12 @@ class FlightResult:
         return cached
 
 
-def _segment(integ, rhs, t0, y0, t_end, events, sample_times, h0, atol):
+def _segment(integ, rhs, t0, y0, t_end, events, sample_times, h0, atol, on_step=None):
     """One segment with the configured integrator; the same result shape for both kinds."""
     if integ.method == 'DOPRI5':
         return dopri5.integrate(rhs, t0, y0, t_end, rtol=integ.rtol, atol=atol,
                                 max_step=integ.max_step_s, h0=h0, events=events,
-                                sample_times=sample_times)
+                                sample_times=sample_times, on_step=on_step)
 
     # solve_ivp hands over an ndarray; unpacking it would make every scalar in the hot path a
     # numpy float64, several times slower than a Python float.
@@ -190,6 +194,12 @@ def run_flight(scenario: Scenario, aero_db=None, record_dt_s: float = 0.1,
     phases: list[str] = []
     snaps: list[Snapshot] = []
     clamped = [0]
+    last_aux = [None]           # the aux of the latest evaluation
+    step_loads: list[tuple[float, float, float, float]] = []
+
+    def on_step(t_step, x_step):
+        ld = last_aux[0].loads  # dopri5's last evaluation was at this accepted step's end
+        step_loads.append((t_step, ld.qbar_pa, ld.mach, ld.alpha_total_rad))
     breaks = sorted({s.t_s for s in schedule if 0.0 < s.t_s < integ.t_max_s} | {integ.t_max_s})
 
     separated: list[tuple] = []
@@ -241,6 +251,7 @@ def run_flight(scenario: Scenario, aero_db=None, record_dt_s: float = 0.1,
             xdot, aux = f(t_, x_, u)
             if aux.loads.aero_clamped:
                 clamped[0] += 1
+            last_aux[0] = aux
             return xdot
         specs = [s for s in ev.events_of(phase) if s.name not in fired]
         ev_funcs = _event_functions(model, specs, u)
@@ -249,7 +260,7 @@ def run_flight(scenario: Scenario, aero_db=None, record_dt_s: float = 0.1,
         t_eval = [k * record_dt_s for k in range(k0, k1) if t < k * record_dt_s < t_seg_end]
         t_eval.append(t_seg_end)
         seg = _segment(integ, rhs, t, x, t_seg_end, ev_funcs, t_eval, h_next,
-                       integ.atol_for(model.layout.slices, model.layout.size))
+                       integ.atol_for(model.layout.slices, model.layout.size), on_step)
         nfev += seg.nfev
         h_next = seg.h_next
         for ti, yi in seg.samples:
@@ -289,6 +300,8 @@ def run_flight(scenario: Scenario, aero_db=None, record_dt_s: float = 0.1,
                           _time.perf_counter() - wall0)
     result.aero_clamp_count = clamped[0]
     result.separated = bodies
+    if step_loads:
+        result.step_loads = np.asarray(step_loads)
     result.ended_by = 'impact' if done else 't_max'
     if with_snapshots:
         result.snapshots = [snaps[i] for i in order]

@@ -75,10 +75,13 @@ class _Step:
 
 
 def integrate(f, t0: float, y0: list[float], t_end: float, *, rtol: float, atol: float,
-              max_step: float, h0: float | None = None, events=(), sample_times=()) -> Solution:
+              max_step: float, h0: float | None = None, events=(), sample_times=(),
+              on_step=None) -> Solution:
     """Integrate y' = f(t, y) from t0 to t_end (or the first terminal event).
 
     ``sample_times``: increasing times in (t0, t_end] at which the dense output is sampled.
+    ``on_step(t, y)``: called at the end of every accepted step short of a terminal event, when
+    the last evaluation of ``f`` was the one at (t, y) (the first-same-as-last stage).
     ``atol``: one absolute tolerance for every component, or one per component (scipy's
     contract); a component's error is measured against atol_i + rtol max(|y_i|, |y_new_i|).
     """
@@ -159,6 +162,8 @@ def integrate(f, t0: float, y0: list[float], t_end: float, *, rtol: float, atol:
             sol.events = [e for e in sol.events if e[1] <= hit[0]]
             sol.nfev, sol.h_next = nfev, h
             return sol
+        if on_step is not None:
+            on_step(t_new, y_new)
         t, y, k1 = t_new, y_new, k7
         h *= factor
     sol.t, sol.y, sol.nfev, sol.h_next = t, y, nfev, h
