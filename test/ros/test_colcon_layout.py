@@ -16,7 +16,8 @@ VENV_BIN = Path(sys.executable).parent
 COLCON = VENV_BIN / 'colcon'
 PACKAGE = 'aerobee_sim'
 SOURCES = ('package.xml', 'setup.py', 'setup.cfg', 'resource', 'aerobee_sim', 'config', 'launch')
-EXECUTABLES = ('sim_node', 'recorder_node', 'autopilot_node', 'flight')
+EXECUTABLES = ('sim_node', 'recorder_node', 'autopilot_node', 'flight', 'build_aero',
+               'dispersion', 'wind_weighting')
 
 pytestmark = pytest.mark.skipif(not COLCON.exists(), reason='colcon is not installed in the venv')
 
@@ -81,3 +82,23 @@ def test_colcon_layout_installed_sim_node_runs_and_refuses_bad_parameter(install
                           timeout=60, cwd=install_dir)
     assert proc.returncode == 2, proc.stderr
     assert "parameter 'publish_rate_hz'" in proc.stderr
+
+
+def test_colcon_layout_installed_dispersion_flies_the_installed_scenario(install_dir, tmp_path):
+    """`ros2 run aerobee_sim dispersion` on the scenario and dispersion file the package
+    installed under share/ (in this process, no Dask: --workers 0)."""
+    prefix = install_dir / PACKAGE
+    site = next((prefix / 'lib').glob('python3*/site-packages'))
+    share = prefix / 'share' / PACKAGE / 'config'
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(prefix), PYTHONPATH=str(site))
+    proc = subprocess.run([str(prefix / 'lib' / PACKAGE / 'dispersion'),
+                           str(share / 'scenarios' / 'nonrolling_1hz.yaml'), '--samples', '2',
+                           '--dispersion', 'thesis_sustainer', '--workers', '0', '--out',
+                           str(tmp_path / 'mc'), '--no-progress', '--no-plots'],
+                          env=env, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert '2 flown' in proc.stdout or '2 samples' in proc.stdout, proc.stdout
+    rows = (tmp_path / 'mc' / 'samples.csv').read_text().splitlines()
+    assert len(rows) == 3                              # the header and two samples
+    # the scenario read is the installed one (a colcon workspace has no source tree)
+    assert str(share) in (tmp_path / 'mc' / 'run.json').read_text()
