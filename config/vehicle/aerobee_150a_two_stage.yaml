@@ -8,6 +8,9 @@
 #   [MB]   mass_breakdown.yaml: the component masses of both stages.
 #   [ORK]  openrocket/aerobee-150A.ork: OpenRocket reconstruction (component lengths, positions).
 #   [RSE]  openrocket/2.5-KS-18000.rse and aerobee150A_sustainer.rse: the thrust curves.
+#   [DWG]  aerobee-150A-outline.svg: outline drawing, a sketch not to scale (only its dimension
+#          labels are read): nose 2.23 m, diameter 0.381 m, sustainer 7.72 m, fins 0.990 / 0.686
+#          / 0.410 m, 45 deg, 0.02794 m thick, four at 90 deg; all as [ORK] except the length.
 #
 # The aerodynamic sections (reference, geometry, aerodynamics) of each stage are the one source
 # of the real vehicle's aerodynamic geometry: `build_aero THIS_FILE --stage booster|sustainer`
@@ -24,8 +27,10 @@
 #     nose tip.
 #   * Sustainer fins: [ORK]'s trapezoid (4, root 0.989584 m, tip 0.6858 m, span 0.409702 m,
 #     sweep length 0.409702 m (45 deg leading edge), thickness 0.02794 m), not the thesis'
-#     1.0414/0.6604/0.673 m; edge profile sharp (assumed, as the thesis; [ORK] says "square");
-#     'x' layout (phi' = 0 between fins) as the thesis.
+#     1.0414/0.6604/0.673 m; edge profile sharp (assumed, as the thesis; [ORK] says "square",
+#     [DWG]'s fin section has a wedge leading edge and a square trailing edge: the profile sets
+#     the drag build-up only, not CN or CP); 'x' layout (phi' = 0 between fins) as the thesis
+#     ([DWG]'s end view is '+': the same CN_a and CP for four fins at small alpha').
 #   * Booster, from [ORK] (the only source with its geometry; [MB] gives a length of 1.98 m and
 #     a diameter "0.0 #?"): a conical transition (boattail) 0.508 m long from the sustainer's
 #     0.381 m to the booster's 0.3048 m (12 in), then the booster case, a 0.3048 m cylinder
