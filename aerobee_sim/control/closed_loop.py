@@ -31,6 +31,8 @@ class ClosedLoopRun:
     panels_rad: list = field(default_factory=list)
     alpha_total_rad: list = field(default_factory=list)
     mach: list = field(default_factory=list)
+    altitude_m: list = field(default_factory=list)
+    wind_ned_m_s: list = field(default_factory=list)
     saturated: list = field(default_factory=list)
     events: list = field(default_factory=list)
 
@@ -109,6 +111,8 @@ def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end
             run.panels_rad.append(tuple(sim.u.fin_deflection_rad))
             run.alpha_total_rad.append(snap.alpha_total_rad)
             run.mach.append(snap.mach)
+            run.altitude_m.append(snap.altitude_m)
+            run.wind_ned_m_s.append(tuple(snap.wind_ned_m_s))
             run.saturated.append(bool(actuators.saturated) if engaged else False)
             next_record += record_dt_s
         for _ in range(steps):
@@ -132,3 +136,21 @@ def step_metrics(t, y, t_step: float, target: float, band: float = 0.05):
     settle = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < t.size else \
         (0.0 if not outside.size else math.inf)
     return float(t[i90] - t[i10]), overshoot, settle
+
+
+def gust_metrics(t, q, r, t_onset: float, band: float = 0.01):
+    """Disturbance rejection of a rate loop commanded to zero, from the gust onset ``t_onset``:
+    (peak transverse rate error |(q', r')| [rad/s], its time after the onset [s], the reversal
+    (the largest excursion of the opposite sign along the peak's direction after the peak, as a
+    fraction of the peak), the settling time [s] after which |(q', r')| stays within ``band``)."""
+    t, q, r = np.asarray(t), np.asarray(q), np.asarray(r)
+    after = t >= t_onset - 1e-9
+    t, e = t[after] - t_onset, np.column_stack([q[after], r[after]])
+    mag = np.hypot(e[:, 0], e[:, 1])
+    i = int(np.argmax(mag))
+    u = e[i] / mag[i]
+    reversal = max(0.0, float(-(e[i:] @ u).min()) / float(mag[i]))
+    outside = np.flatnonzero(mag > band)
+    settle = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < t.size else \
+        (0.0 if not outside.size else math.inf)
+    return float(mag[i]), float(t[i]), reversal, settle

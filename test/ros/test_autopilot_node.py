@@ -48,12 +48,13 @@ def _autopilot(harness, designed, **overrides):
     return node
 
 
-def _closed_loop(harness, real_factory, designed, t_end_s, rtf=0.0, **autopilot):
+def _closed_loop(harness, real_factory, designed, t_end_s, rtf=0.0, scenario=SCENARIO,
+                 **autopilot):
     """sim_node (lock-step) + autopilot_node until sim time t_end_s; (sim_node, autopilot,
     the probe's odom messages)."""
-    sim = harness.sim_node(real_factory, scenario=SCENARIO, real_time_factor=rtf,
+    sim = harness.sim_node(real_factory, scenario=scenario, real_time_factor=rtf,
                            lockstep_control=True)
-    ap = _autopilot(harness, designed, **autopilot)
+    ap = _autopilot(harness, designed, scenario=scenario, **autopilot)
     odom = harness.collect(topics.ODOM_TOPIC, Odometry, qos.subscriber_qos('sensor', 1000))
     assert harness.spin_until(lambda: sim.simulator.t_s >= t_end_s - 1e-9, 30.0 + 3.0 * t_end_s)
     return sim, ap, odom
@@ -293,6 +294,115 @@ def test_lockstep_loop_runs_on_after_a_reset(harness, real_factory, designed):
     assert harness.spin_until(lambda: 0.0 < sim.simulator.t_s, 5.0)
     assert harness.spin_until(lambda: sim.simulator.t_s >= 3.0, 20.0), sim.simulator.t_s
     assert ap.engaged and ap.last['t_s'] >= 2.8 and sim.lockstep_timeouts == 0
+
+
+# ----------------------------------------------------------------------------- gust
+# Gust rejection (controlled_gust.yaml: a 10 m/s wind step from the west, crossed at 30.0 s,
+# Mach 1.5; engaged at 25 s, command zero). Specification, on the transverse rate error
+# e = (q', r') - 0 after the onset: peak |e| below 0.2 rad/s, its reversal (the largest
+# excursion of the opposite sign along the peak's direction) below 30 % of the peak, |e| back
+# within 0.01 rad/s in under 0.5 s and staying there, no actuator limit active, and |e| below
+# 1e-3 rad/s 3 s after the onset (integral action).
+GUST = 'controlled_gust.yaml'
+GUST_PEAK, GUST_REVERSAL, GUST_BAND, GUST_SETTLE_S = 0.2, 0.30, 0.01, 0.5
+
+
+@pytest.fixture(scope='module')
+def gust_designed():
+    from aerobee_sim.ros.autopilot_node import design, load_controlled_scenario
+    scenario = load_controlled_scenario(GUST)
+    model, points = design(scenario)
+    return scenario, model, points
+
+
+def _onset(wind_msgs):
+    """Sim time of the first air/wind sample with a wind (the gust's onset, seen over DDS)."""
+    stamps = sorted(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in wind_msgs
+                    if math.hypot(m.vector.x, m.vector.y, m.vector.z) > 0.0)
+    return stamps[0]
+
+
+def _gust_figures(t, q, r, t_onset):
+    """(peak |e|, reversal fraction, settling time into GUST_BAND) computed here, plainly."""
+    after = t >= t_onset - 1e-9
+    t, e = t[after] - t_onset, np.column_stack([q[after], r[after]])
+    mag = np.hypot(e[:, 0], e[:, 1])
+    i = int(np.argmax(mag))
+    along = e[i:] @ (e[i] / mag[i])
+    outside = np.flatnonzero(mag > GUST_BAND)
+    return mag[i], max(0.0, -along.min()) / mag[i], t[outside[-1] + 1]
+
+
+def _agreement(h, headless, t_end):
+    """Max |difference| of q', r' and the panels between the DDS history and ``fly`` at the same
+    control instants."""
+    idx = {round(t * 100): i for i, t in enumerate(h['t_s'])}
+    rows = [(i, idx[round(t * 100)]) for i, t in enumerate(headless['t_s'])
+            if round(t * 100) in idx and t <= t_end - 0.01]
+    assert len(rows) >= int(t_end * 100) - 2
+    i_h, i_d = map(list, zip(*rows))
+    return (np.abs(h['x_sp'][i_d, 2] - headless['q_rad_s'][i_h]).max(),
+            np.abs(h['x_sp'][i_d, 3] - headless['r_rad_s'][i_h]).max(),
+            np.abs(h['panels'][i_d] - np.asarray(headless['panels_rad'])[i_h]).max())
+
+
+def test_gust_over_dds_meets_the_rejection_spec_and_agrees_with_the_headless_loop(
+        harness, real_factory, gust_designed):
+    from aerobee_sim.control.autopilot import ScheduledAutopilot
+    from aerobee_sim.control.closed_loop import fly
+    from geometry_msgs.msg import Vector3Stamped
+    scenario, _, points = gust_designed
+    t_end = 33.1
+    wind = harness.collect(topics.AIR_WIND_TOPIC, Vector3Stamped,
+                           qos.subscriber_qos('sensor', 1000))
+    sim, ap, _ = _closed_loop(harness, real_factory, gust_designed, t_end, scenario=GUST,
+                              engage_time_s=25.0)
+    assert sim.rejected_commands == 0 and sim.lockstep_timeouts == 0 and ap.engaged
+    h = _history(ap)
+    t_g = _onset(wind)
+    # the scenario's shear at 6750-6755 m is crossed at 30.0 s of the nominal climb
+    assert 30.0 <= t_g <= 30.05, t_g
+    peak, reversal, settle = _gust_figures(h['t_s'], h['x_sp'][:, 2], h['x_sp'][:, 3], t_g)
+    print(f'DDS gust, controlled: onset {t_g:.3f} s, peak {peak:.4f} rad/s, reversal '
+          f'{100 * reversal:.1f} %, settle ({GUST_BAND} rad/s) {settle:.3f} s, max panel '
+          f"{math.degrees(np.abs(h['panels']).max()):.2f} deg")
+    assert peak < GUST_PEAK and reversal < GUST_REVERSAL and settle < GUST_SETTLE_S
+    assert not h['saturated'].any()
+    late = h['t_s'] >= t_g + 3.0 - 1e-9
+    assert late.any() and np.hypot(h['x_sp'][late, 2], h['x_sp'][late, 3]).max() < 1e-3
+    # the same scenario, schedule and engagement in the headless loop
+    headless = fly(scenario, ScheduledAutopilot(points), None, t_end_s=t_end,
+                   t_start_s=25.0).arrays()
+    q_err, r_err, p_err = _agreement(h, headless, t_end)
+    print(f'DDS vs headless (gust): max |dq| {q_err:.3e} rad/s, |dr| {r_err:.3e} rad/s, '
+          f'|d panel| {p_err:.3e} rad')
+    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+    w = np.linalg.norm(headless['wind_ned_m_s'], axis=1)
+    assert headless['t_s'][np.argmax(w > 0.0)] == pytest.approx(t_g, abs=1e-9)
+
+
+def test_uncontrolled_vehicle_over_dds_fails_the_gust_spec(harness, real_factory,
+                                                          gust_designed):
+    """The same gust over the same lock-step loop, autopilot never engaged (zero panels)."""
+    from geometry_msgs.msg import Vector3Stamped
+    t_end = 30.0 + 1.6
+    wind = harness.collect(topics.AIR_WIND_TOPIC, Vector3Stamped,
+                           qos.subscriber_qos('sensor', 1000))
+    _, ap, _ = _closed_loop(harness, real_factory, gust_designed, t_end, scenario=GUST,
+                            engage_time_s=1.0e9)
+    h = _history(ap)
+    assert not ap.engaged and not np.abs(h['panels']).any()
+    t_g = _onset(wind)
+    after = h['t_s'] >= t_g
+    mag = np.hypot(h['x_sp'][after, 2], h['x_sp'][after, 3])
+    i = int(np.argmax(mag))
+    along = h['x_sp'][after, 2:4][i:] @ (h['x_sp'][after, 2:4][i] / mag[i])
+    print(f'DDS gust, uncontrolled: peak {mag[i]:.4f} rad/s, reversal '
+          f'{100 * max(0.0, -along.min()) / mag[i]:.1f} % (within 1.5 s), |e| {mag[-1]:.4f} '
+          f'rad/s at {h["t_s"][-1] - t_g:.2f} s')
+    assert mag[i] > GUST_PEAK                      # a larger peak,
+    assert -along.min() > GUST_REVERSAL * mag[i]   # a lightly damped swing back,
+    assert mag[h['t_s'][after] >= t_g + 1.5 - 1e-9].max() > GUST_BAND   # not settled at 1.5 s
 
 
 # ----------------------------------------------------------------------------- refusals
