@@ -6,6 +6,7 @@ carry their unit as a suffix. Stations ``x_*_m`` are measured aft of the nose ti
 """
 from __future__ import annotations
 
+import bisect
 import copy
 import dataclasses
 import difflib
@@ -651,6 +652,37 @@ class WindProfile:
 
 
 @dataclass(frozen=True)
+class RateProgramme:
+    """The rate autopilot's command programme (issue 12): rows (t_s, pitch rate q', yaw rate
+    r') [s from ignition, rad/s] in the non-rolling frame B' (FRD: q' > 0 nose up, r' > 0 nose
+    right), times increasing. Zero before the first time, the last rates after the last one;
+    between rows linear (``interpolation: linear``) or each row's rates until the next
+    (``hold``)."""
+
+    t_s: tuple[float, ...]
+    pitch_rate_rad_s: tuple[float, ...]
+    yaw_rate_rad_s: tuple[float, ...]
+    interpolation: str = 'linear'
+
+    def rates_at(self, t_s: float) -> tuple[float, float]:
+        """(q'_c, r'_c) [rad/s] at sim time ``t_s``."""
+        ts = self.t_s
+        if t_s < ts[0] - 1e-9:
+            return (0.0, 0.0)
+        i = bisect.bisect_right(ts, t_s + 1e-9) - 1
+        q, r = self.pitch_rate_rad_s, self.yaw_rate_rad_s
+        if i >= len(ts) - 1 or self.interpolation == 'hold':
+            return (q[i], r[i])
+        w = min(max((t_s - ts[i]) / (ts[i + 1] - ts[i]), 0.0), 1.0)
+        return (q[i] + w * (q[i + 1] - q[i]), r[i] + w * (r[i + 1] - r[i]))
+
+
+RATE_PROGRAMME_INTERPOLATIONS = ('linear', 'hold')
+#: the largest commanded rate of a programme (as autopilot_node's parameters) [rad/s]
+MAX_PROGRAMME_RATE_RAD_S = 1.0
+
+
+@dataclass(frozen=True)
 class Integration:
     rtol: float = 1e-6
     atol: float = 1e-6
@@ -714,6 +746,7 @@ class Scenario:
     earth: str = 'flat'      # 'flat' (the thesis') or 'wgs84_rotating'
     wind: WindProfile | None = None      # None: still air (the thesis')
     perturbations: Perturbations = Perturbations()
+    rate_programme: RateProgramme | None = None      # the rate autopilot's command (issue 12)
 
     _LAUNCH_KEYS = ('latitude_deg', 'longitude_deg', 'height_m', 'elevation_deg',
                     'azimuth_deg', 'tower_length_m')
@@ -747,6 +780,9 @@ def validate_scenario(s: Scenario, where: str) -> None:
         raise bad('earth', f'must be one of {", ".join(EARTHS)}; got {s.earth!r}')
     if s.spin_mode not in SPIN_MODES:
         raise bad('spin_mode', f'must be one of {", ".join(SPIN_MODES)}; got {s.spin_mode!r}')
+    if s.rate_programme is not None and s.frame != 'non_rolling':
+        raise bad('rate_programme', f'the rate autopilot works in the non-rolling frame '
+                                    f'(frame: non_rolling), not {s.frame}')
     checks = {
         'initial_spin_rad_s': (s.initial_spin_rad_s, -100.0, 100.0),
         'launch.latitude_deg': (s.launch.latitude_deg, -90.0, 90.0),
@@ -823,6 +859,41 @@ def _wind(w: '_Reader', path: Path) -> WindProfile:
             raise w.error(f'{where}[{i}]', f'direction {d} deg is outside [-360, 360]')
         heights.append(h), speeds.append(v), dirs.append(d)
     return WindProfile(tuple(heights), tuple(speeds), tuple(dirs), source, turbulence)
+
+
+def _rate_programme(p: '_Reader', vehicle: Vehicle) -> RateProgramme:
+    """``rate_programme: {interpolation: linear | hold, points: [[t_s, pitch_rate_rad_s,
+    yaw_rate_rad_s], ...]}``: only for a vehicle with a control section (and in the non-rolling
+    frame, the rate autopilot's: :func:`validate_scenario`)."""
+    if vehicle.top.control is None:
+        raise p.error('points', 'the vehicle has no control section: a rate programme commands '
+                                "the rate autopilot's all-moving panels")
+    interpolation = p.text('interpolation', 'linear', RATE_PROGRAMME_INTERPOLATIONS)
+    p.known.add('points')
+    rows = p.data.get('points')
+    if rows is None:
+        raise p.missing('points')
+    if not isinstance(rows, list) or not rows:
+        raise p.error('points', 'expected a list of [t_s, pitch_rate_rad_s, yaw_rate_rad_s] rows')
+    ts, qs, rs = [], [], []
+    for i, row in enumerate(rows):
+        key = f'points[{i}]'
+        if (not isinstance(row, (list, tuple)) or len(row) != 3
+                or any(isinstance(v, bool) or not isinstance(v, (int, float))
+                       or not math.isfinite(v) for v in row)):
+            raise p.error(key, f'expected [t_s, pitch_rate_rad_s, yaw_rate_rad_s] (finite '
+                               f'numbers), got {row!r}')
+        t, q, r = (float(c) for c in row)
+        if t < 0.0:
+            raise p.error(key, f'time {t} s is before ignition (t_s >= 0)')
+        if ts and t <= ts[-1]:
+            raise p.error(key, f'times must increase ({t} s after {ts[-1]} s)')
+        for name, v in (('pitch', q), ('yaw', r)):
+            if abs(v) > MAX_PROGRAMME_RATE_RAD_S:
+                raise p.error(key, f'{name} rate {v} rad/s exceeds '
+                                   f'{MAX_PROGRAMME_RATE_RAD_S} rad/s')
+        ts.append(t), qs.append(q), rs.append(r)
+    return RateProgramme(tuple(ts), tuple(qs), tuple(rs), interpolation)
 
 
 def _perturbations(p: '_Reader', vehicle: Vehicle) -> Perturbations:
@@ -903,7 +974,9 @@ def load_scenario(path: str | Path, overrides: Mapping[str, Any] | None = None) 
                         earth=r.text('earth', 'flat', EARTHS),
                         wind=_wind(r.sub('wind'), path) if r.has('wind') else None,
                         perturbations=_perturbations(r.sub('perturbations', optional=True),
-                                                     vehicle))
+                                                     vehicle),
+                        rate_programme=(_rate_programme(r.sub('rate_programme'), vehicle)
+                                        if r.has('rate_programme') else None))
     r.finish()
     validate_scenario(scenario, str(path))
     return scenario

@@ -54,7 +54,8 @@ def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end
         record_dt_s: float = 0.01) -> ClosedLoopRun:
     """Fly ``scenario`` to ``t_end_s`` with the autopilot engaged from ``t_start_s`` (default: the
     first control period after tower clear); ``autopilot=None`` flies the panels at zero (the
-    uncontrolled response). ``rate_command(t) -> (q'_c, r'_c)`` (default zero);
+    uncontrolled response). ``rate_command(t) -> (q'_c, r'_c)`` (default: the scenario's
+    ``rate_programme``, zero without one);
     ``wrench(t) -> (force_body_n, torque_body_nm) or None`` a disturbance set each period;
     ``wind(t) -> (north, east, down) [m/s] or None`` a steady wind added to the scenario's
     (``Simulator.set_wind``): a wind step is a gust."""
@@ -73,6 +74,8 @@ def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end
     iv, iw = model.layout.index('vy_f_m_s'), model.layout.index('vz_f_m_s')
     iq, ir = model.layout.index('q_nr_rad_s'), model.layout.index('r_nr_rad_s')
     iroll = model.layout.index('roll_rad')
+    if rate_command is None and scenario.rate_programme is not None:
+        rate_command = scenario.rate_programme.rates_at
     engaged = False
     next_record = 0.0
     last_wrench = last_wind = None

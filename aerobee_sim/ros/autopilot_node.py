@@ -26,8 +26,24 @@ and sent once sim_node's fin_command reader is matched (a 50 ms timer retries, s
 not lost to discovery).
 Before engagement (sim time >= ``engage_time_s`` and the ``tower_clear`` event seen) the panels
 are commanded to zero, as the headless loop leaves them. The rate command [rad/s, B', FRD: q' > 0
-nose up, r' > 0 nose right] is zero before ``rate_command_time_s`` and
-(``pitch_rate_command_rad_s``, ``yaw_rate_command_rad_s``) from then on.
+nose up, r' > 0 nose right], at each control instant t, is the first that applies of:
+
+1. the last accepted ``rate_command`` message (geometry_msgs/Vector3Stamped) whose stamp is at
+   or before t: a stamp is the sim time from which the command applies, so a programme can be
+   sent ahead and the lock-step loop stays deterministic (a stamp already past applies at the
+   next control instant computed; ``reset`` clears them all);
+2. the scenario's ``rate_programme`` (``RateProgramme.rates_at``, as ``closed_loop.fly``);
+3. zero before ``rate_command_time_s`` and (``pitch_rate_command_rad_s``,
+   ``yaw_rate_command_rad_s``) from then on (refused with a scenario programme, which it would
+   silently hide).
+
+``rate_command`` is the angular velocity commanded in the non-rolling frame with FLU axes
+(REP 103: x along the rocket axis, y = -y_B', z = -z_B'; ``header.frame_id`` =
+``nonrolling_frame_id``): vector.y = -q'_c, vector.z = -r'_c, vector.x (roll) 0. Rejected, with
+a throttled warning and no effect (the run goes on; counted in ``rejections``): a wrong frame id
+(``wrong_frame``), a non-finite component (``not_finite``), a roll component other than 0
+(``roll_not_controlled``: the autopilot does not command roll) or abs(q'_c) or abs(r'_c) above
+``max_rate_command_rad_s`` (``above_limit``).
 
 Run: ``ros2 run aerobee_sim autopilot_node --ros-args -p scenario:=controlled_rate_hold.yaml``.
 """
@@ -43,7 +59,8 @@ from typing import Any, Optional
 from aerobee_sim.ros import conversions, topics
 from aerobee_sim.ros.params import ParameterError
 
-__all__ = ['AutopilotParams', 'validate', 'RollIntegrator', 'AutopilotNode', 'main']
+__all__ = ['AutopilotParams', 'validate', 'check_programme', 'RateCommands',
+           'rate_command_from_flu', 'RollIntegrator', 'AutopilotNode', 'main']
 
 _TOL = 1e-6       # a stamp within this share of a period of k * period is the control instant
 
@@ -58,6 +75,8 @@ class AutopilotParams:
     rate_command_time_s: float = 0.0
     pitch_rate_command_rad_s: float = 0.0
     yaw_rate_command_rad_s: float = 0.0
+    max_rate_command_rad_s: float = 1.0
+    nonrolling_frame_id: str = 'base_link_nonrolling'
     reliable_streams: bool = True
 
 
@@ -73,6 +92,10 @@ DESCRIPTIONS = {
                                 'rate_command_time_s',
     'yaw_rate_command_rad_s': "Commanded yaw rate r' in B' (FRD, > 0 nose right) [rad/s] from "
                               'rate_command_time_s',
+    'max_rate_command_rad_s': 'Largest abs(component) of a rate_command accepted [rad/s], '
+                              'at most 1',
+    'nonrolling_frame_id': 'header.frame_id a rate_command must carry: the non-rolling frame '
+                           "B' with FLU axes (x along the rocket axis)",
     'reliable_streams': "QoS of the state subscriptions; sim_node's reliable_streams",
 }
 
@@ -100,7 +123,67 @@ def validate(values: dict) -> AutopilotParams:
     for name in ('pitch_rate_command_rad_s', 'yaw_rate_command_rad_s'):
         if abs(out[name]) > 1.0:
             raise ParameterError(name, f'|{out[name]}| rad/s exceeds 1 rad/s')
+    if not 0.0 <= out['max_rate_command_rad_s'] <= 1.0:
+        raise ParameterError('max_rate_command_rad_s',
+                             f"{out['max_rate_command_rad_s']} is outside [0, 1] rad/s")
+    if not out['nonrolling_frame_id'].strip():
+        raise ParameterError('nonrolling_frame_id', 'must not be empty')
     return AutopilotParams(**out)
+
+
+def check_programme(settings: AutopilotParams, scenario: Any) -> None:
+    """A scenario rate programme and a parameter rate step are not both given."""
+    if scenario.rate_programme is None:
+        return
+    for name in ('pitch_rate_command_rad_s', 'yaw_rate_command_rad_s'):
+        if getattr(settings, name) != 0.0:
+            raise ParameterError(name, 'the scenario has a rate_programme, which commands the '
+                                       'rates; leave the parameter step at 0')
+
+
+class RateCommands:
+    """The ``rate_command`` messages accepted: each applies from its stamp [ns of sim time]
+    until the next; :meth:`at` gives the one in force at a control instant (None: none yet)."""
+
+    def __init__(self) -> None:
+        self.pending: list[tuple[int, int, tuple[float, float]]] = []   # (stamp, seq, rates)
+        self.active: Optional[tuple[float, float]] = None
+        self._seq = 0
+
+    def add(self, stamp_ns: int, rates: tuple[float, float]) -> None:
+        self._seq += 1
+        self.pending.append((stamp_ns, self._seq, rates))
+        self.pending.sort()
+
+    def at(self, t_ns: int) -> Optional[tuple[float, float]]:
+        while self.pending and self.pending[0][0] <= t_ns:
+            self.active = self.pending.pop(0)[2]
+        return self.active
+
+    def clear(self) -> None:
+        self.pending.clear()
+        self.active = None
+
+
+def rate_command_from_flu(vector: tuple[float, float, float], frame_id: str,
+                          settings: AutopilotParams) -> tuple[Optional[tuple[float, float]],
+                                                              str, str]:
+    """((q'_c, r'_c) in B' FRD, '', '') for an acceptable rate_command vector (FLU axes of B'),
+    else (None, reason, detail)."""
+    if frame_id != settings.nonrolling_frame_id:
+        return None, 'wrong_frame', (f"frame_id '{frame_id}' is not the non-rolling frame "
+                                     f"'{settings.nonrolling_frame_id}'")
+    if not all(math.isfinite(c) for c in vector):
+        return None, 'not_finite', f'non-finite component {tuple(vector)}'
+    if vector[0] != 0.0:
+        return None, 'roll_not_controlled', f'roll rate {vector[0]} rad/s: the autopilot ' \
+                                            'commands pitch and yaw only (x must be 0)'
+    _, q, r = conversions.flu_to_frd(vector)
+    limit = settings.max_rate_command_rad_s
+    if max(abs(q), abs(r)) > limit:
+        return None, 'above_limit', (f'|rate| {max(abs(q), abs(r)):g} rad/s exceeds '
+                                     f'max_rate_command_rad_s = {limit:g}')
+    return (float(q), float(r)), '', ''
 
 
 def load_controlled_scenario(text: str) -> Any:
@@ -165,6 +248,7 @@ def _make_node_class():
         def __init__(self, *, model: Any = None, points: Optional[list] = None,
                      node_name: str = 'autopilot_node', **node_kwargs: Any) -> None:
             super().__init__(node_name, **node_kwargs)
+            from geometry_msgs.msg import Vector3Stamped
             from nav_msgs.msg import Odometry
             from sensor_msgs.msg import FluidPressure, JointState
             from std_msgs.msg import Float64, String
@@ -183,6 +267,13 @@ def _make_node_class():
             self.settings = validate({n: self.get_parameter(n).value for n in vars(DEFAULTS)})
             s = self.settings
             self.scenario = load_controlled_scenario(s.scenario)
+            check_programme(s, self.scenario)
+            self.programme = self.scenario.rate_programme
+            self.rate_commands = RateCommands()
+            from aerobee_sim.ros.diagnostics import Rejections
+            self.rejections = Rejections()
+            self.rejected_commands = 0
+            self.last_rejection = ''
             if points is None:
                 self.get_logger().info('designing the gain schedule on the nominal flight ...')
                 model, points = design(self.scenario)
@@ -213,6 +304,8 @@ def _make_node_class():
             self.create_subscription(FluidPressure, topics.DYNAMIC_PRESSURE_TOPIC, self._on_qbar,
                                      sensor)
             self.create_subscription(Odometry, topics.ODOM_TOPIC, self._on_odom, sensor)
+            self.create_subscription(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
+                                     self._on_rate_command, publisher_qos('command'))
             self.create_timer(0.05, self._try_command)     # a command held back by discovery
             self.get_logger().info(
                 f'{len(points)} design points, control period {s.control_period_s:g} s, '
@@ -226,6 +319,30 @@ def _make_node_class():
                 return
             if name == 'tower_clear':
                 self.tower_clear = True
+
+        def _on_rate_command(self, msg: Any) -> None:
+            v = msg.vector
+            rates, reason, detail = rate_command_from_flu((v.x, v.y, v.z), msg.header.frame_id,
+                                                          self.settings)
+            if rates is None:
+                self.rejected_commands += 1
+                self.rejections.add(topics.RATE_COMMAND_TOPIC, reason)
+                self.last_rejection = f'{topics.RATE_COMMAND_TOPIC}: {detail}'
+                self.get_logger().warning(f'rejected {topics.RATE_COMMAND_TOPIC}: {detail}',
+                                          throttle_duration_sec=1.0)
+                return
+            self.rate_commands.add(_stamp_ns(msg.header.stamp), rates)
+
+        def rate_command_at(self, t_s: float, t_ns: int) -> tuple[float, float]:
+            """The rate command (q'_c, r'_c) [rad/s, B' FRD] in force at a control instant."""
+            topic = self.rate_commands.at(t_ns)
+            if topic is not None:
+                return topic
+            if self.programme is not None:
+                return self.programme.rates_at(t_s)
+            s = self.settings
+            return ((s.pitch_rate_command_rad_s, s.yaw_rate_command_rad_s)
+                    if t_s >= s.rate_command_time_s - 1e-9 else (0.0, 0.0))
 
         def _on_mach(self, msg: Any) -> None:
             self._mach = float(msg.data)
@@ -258,6 +375,7 @@ def _make_node_class():
             self.autopilot.reset()
             self.actuators.position[:] = 0.0
             self.engaged = self.tower_clear = False
+            self.rate_commands.clear()
             # _odom_seq / _mach_seq run on: one of each per tick, across resets too
 
         # -------------------------------------------------------------- the command
@@ -278,9 +396,8 @@ def _make_node_class():
             d_pitch = d_yaw = 0.0
             v_nr = conversions.body_frd_to_nonrolling(v_frd, roll)
             w_nr = conversions.body_frd_to_nonrolling(w_frd, roll)
+            cmd = self.rate_command_at(t, _stamp_ns(stamp))
             if self.engaged:
-                cmd = ((s.pitch_rate_command_rad_s, s.yaw_rate_command_rad_s)
-                       if t >= s.rate_command_time_s - 1e-9 else (0.0, 0.0))
                 d_pitch, d_yaw = self.autopilot.update(
                     (v_nr[1], v_nr[2], w_nr[1], w_nr[2]), cmd, self._mach, self._qbar[1],
                     s.control_period_s)
@@ -293,6 +410,7 @@ def _make_node_class():
             self.pub.publish(msg)
             self.commands += 1
             self.last = {'t_s': t, 'x_sp': (v_nr[1], v_nr[2], w_nr[1], w_nr[2]),
+                         'rate_command': tuple(cmd),
                          'mach': self._mach, 'qbar_pa': self._qbar[1],
                          'delta_pitch_rad': d_pitch, 'delta_yaw_rad': d_yaw,
                          'panels_rad': tuple(panels), 'roll_rad': roll,

@@ -92,6 +92,7 @@ def _history(ap):
     return {'t_s': np.array([e['t_s'] for e in h]),
             'x_sp': np.array([e['x_sp'] for e in h]),
             'panels': np.array([e['panels_rad'] for e in h]),
+            'cmd': np.array([e['rate_command'] for e in h]),
             'saturated': np.array([e['saturated'] for e in h])}
 
 
@@ -405,12 +406,169 @@ def test_uncontrolled_vehicle_over_dds_fails_the_gust_spec(harness, real_factory
     assert mag[h['t_s'][after] >= t_g + 1.5 - 1e-9].max() > GUST_BAND   # not settled at 1.5 s
 
 
+# ----------------------------------------------------------------------------- programme
+# controlled_pitch_programme.yaml: engaged at 25 s, the scenario's rate programme from 26 s
+# (a 1 s ramp to a -0.02 rad/s pitch-over, held to 29 s, a 0.5 s ramp to zero, held, a 0.01
+# rad/s yaw step from 30.51 to 31.51 s). Specification on e = (q', r') - command: on the ramps
+# |e| below 30 % of the programme's largest rate (0.02 rad/s); in the last 0.5 s of every hold
+# below 10 % of it; the yaw step settling (5 %) in under 1 s with under 10 % overshoot; no
+# actuator limit active.
+PROGRAMME = 'controlled_pitch_programme.yaml'
+PROG_MAX = 0.02
+RAMPS = ((26.0, 27.0), (29.0, 29.5))
+HOLD_ENDS = ((28.5, 29.0), (30.0, 30.5), (31.0, 31.5), (32.0, 32.5))
+
+
+def _programme_table():
+    """The scenario's points read straight from the YAML (not through the loader)."""
+    import yaml
+    from aerobee_sim.paths import config_dir
+    data = yaml.safe_load((config_dir() / 'scenarios' / PROGRAMME).read_text())
+    assert data['rate_programme']['interpolation'] == 'linear'
+    return np.array(data['rate_programme']['points'], dtype=float)
+
+
+def _tracking(t, q, r, q_c, r_c):
+    """(max |e| on the ramps, max |e| at the ends of the holds) of the programme."""
+    e = np.hypot(q - q_c, r - r_c)
+
+    def worst(windows):
+        return max(e[(t >= a - 1e-9) & (t < b - 1e-9)].max() for a, b in windows)
+    return worst(RAMPS), worst(HOLD_ENDS)
+
+
+def test_pitch_programme_over_dds_is_tracked_to_spec_and_equals_the_headless_loop(
+        harness, real_factory, designed):
+    from aerobee_sim.config import load_scenario
+    from aerobee_sim.control.autopilot import ScheduledAutopilot
+    from aerobee_sim.control.closed_loop import fly, step_metrics
+    from aerobee_sim.paths import config_dir
+    _, model, points = designed        # the programme does not change the nominal (unflown)
+    t_end = 32.5
+    sim, ap, _ = _closed_loop(harness, real_factory, designed, t_end, scenario=PROGRAMME,
+                              engage_time_s=25.0)
+    assert sim.rejected_commands == 0 and sim.lockstep_timeouts == 0 and ap.engaged
+    h = _history(ap)
+    table = _programme_table()
+    # the command at every control instant is the table, linearly interpolated, zero before
+    expect_q = np.where(h['t_s'] >= table[0, 0] - 1e-9,
+                        np.interp(h['t_s'], table[:, 0], table[:, 1]), 0.0)
+    expect_r = np.where(h['t_s'] >= table[0, 0] - 1e-9,
+                        np.interp(h['t_s'], table[:, 0], table[:, 2]), 0.0)
+    assert np.abs(h['cmd'][:, 0] - expect_q).max() < 1e-12
+    assert np.abs(h['cmd'][:, 1] - expect_r).max() < 1e-12
+    ramp, hold = _tracking(h['t_s'], h['x_sp'][:, 2], h['x_sp'][:, 3], expect_q, expect_r)
+    yaw = h['t_s'] < 31.5
+    rise, overshoot, settle = step_metrics(h['t_s'][yaw], h['x_sp'][yaw, 3], 30.51, 0.01)
+    print(f'DDS programme: max |e| on the ramps {ramp:.4f} rad/s, at the ends of the holds '
+          f'{hold:.4f} rad/s; yaw step rise {rise:.3f} s, overshoot {overshoot:.4f}, settle '
+          f"{settle:.3f} s; max panel {math.degrees(np.abs(h['panels']).max()):.2f} deg")
+    assert ramp < 0.3 * PROG_MAX and hold < 0.1 * PROG_MAX
+    assert settle < 1.0 and overshoot < 0.10
+    assert not h['saturated'].any()
+    scenario = load_scenario(config_dir() / 'scenarios' / PROGRAMME)
+    headless = fly(scenario, ScheduledAutopilot(points), None, t_end_s=t_end,
+                   t_start_s=25.0).arrays()
+    q_err, r_err, p_err = _agreement(h, headless, t_end)
+    print(f'DDS vs headless (programme): max |dq| {q_err:.3e} rad/s, |dr| {r_err:.3e} rad/s, '
+          f'|d panel| {p_err:.3e} rad')
+    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+    # the airframe alone (zero panels) does not follow it
+    free = fly(scenario, None, None, t_end_s=t_end).arrays()
+    _, hold_free = _tracking(free['t_s'], free['q_rad_s'], free['r_rad_s'],
+                             free['q_cmd_rad_s'], free['r_cmd_rad_s'])
+    assert hold_free > 0.5 * PROG_MAX
+
+
+def test_rate_command_topic_stamped_ahead_is_followed_and_bad_ones_rejected(
+        harness, real_factory, designed):
+    """A programme sent ahead on rate_command (stamps = the sim times from which each applies;
+    FLU axes of B': vector.y = -q', vector.z = -r'), with bad messages among them: the loop
+    follows it as the headless loop with the same command, and meets the step spec."""
+    from geometry_msgs.msg import Vector3Stamped
+    from aerobee_sim.control.autopilot import ScheduledAutopilot
+    from aerobee_sim.control.closed_loop import fly, step_metrics
+    scenario, _, points = designed
+    ap = _autopilot(harness, designed, engage_time_s=25.0)
+    pub = harness.probe.create_publisher(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
+                                         qos.publisher_qos('command'))
+    assert harness.spin_until(lambda: pub.get_subscription_count() > 0, 5.0)
+    frame = ap.settings.nonrolling_frame_id
+
+    def send(t_s, x, y, z, frame_id=frame):
+        m = Vector3Stamped()
+        m.header.frame_id = frame_id
+        m.header.stamp.sec, m.header.stamp.nanosec = int(t_s), int(round((t_s % 1) * 1e9))
+        m.vector.x, m.vector.y, m.vector.z = x, y, z
+        pub.publish(m)
+        harness.spin_for(0.05)
+    send(28.0, 0.0, 0.0, -0.01)            # r' = +0.01 from 28 s (sent first: order by stamp)
+    send(26.0, 0.0, 0.02, 0.0)             # q' = -0.02 from 26 s
+    send(27.0, 0.0, math.nan, 0.0)         # rejected: not finite
+    send(27.0, 0.0, 0.0, 0.0, 'base_link')  # rejected: wrong frame
+    send(27.0, 0.1, 0.0, 0.0)              # rejected: a roll rate
+    send(27.0, 0.0, 1.5, 0.0)              # rejected: above max_rate_command_rad_s
+    assert harness.spin_until(lambda: ap.rejected_commands == 4, 5.0), ap.last_rejection
+    assert len(ap.rate_commands.pending) == 2
+    assert ap.rejections.as_values() == {f'rejected rate_command: {k}': 1 for k in (
+        'above_limit', 'not_finite', 'roll_not_controlled', 'wrong_frame')}
+    t_end = 29.5
+    sim = harness.sim_node(real_factory, scenario=SCENARIO, real_time_factor=0.0,
+                           lockstep_control=True)
+    assert harness.spin_until(lambda: sim.simulator.t_s >= t_end - 1e-9, 30.0 + 3.0 * t_end)
+    assert sim.lockstep_timeouts == 0
+
+    def command(t):
+        return (0.0, 0.01) if t >= 28.0 - 1e-9 else ((-0.02, 0.0) if t >= 26.0 - 1e-9
+                                                       else (0.0, 0.0))
+    h = _history(ap)
+    assert np.array_equal(h['cmd'], np.array([command(t) for t in h['t_s']]))
+    pitch = h['t_s'] < 28.0
+    _, over_q, settle_q = step_metrics(h['t_s'][pitch], h['x_sp'][pitch, 2], 26.0, -0.02)
+    _, over_r, settle_r = step_metrics(h['t_s'], h['x_sp'][:, 3], 28.0, 0.01)
+    print(f'DDS rate_command: pitch step overshoot {over_q:.4f}, settle {settle_q:.3f} s; '
+          f'yaw step overshoot {over_r:.4f}, settle {settle_r:.3f} s')
+    assert settle_q < 1.0 and over_q < 0.10 and settle_r < 1.0 and over_r < 0.10
+    assert not h['saturated'].any()
+    headless = fly(scenario, ScheduledAutopilot(points), command, t_end_s=t_end,
+                   t_start_s=25.0).arrays()
+    q_err, r_err, p_err = _agreement(h, headless, t_end)
+    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+
+
+def test_rate_command_semantics_without_ros():
+    from aerobee_sim.ros.autopilot_node import (
+        DEFAULTS, RateCommands, rate_command_from_flu)
+    rc = RateCommands()
+    assert rc.at(10) is None
+    rc.add(300, (3.0, 0.0))
+    rc.add(100, (1.0, 0.0))
+    rc.add(100, (1.5, 0.0))                 # same stamp: the later message wins
+    assert rc.at(99) is None and rc.at(100) == (1.5, 0.0) and rc.at(299) == (1.5, 0.0)
+    assert rc.at(301) == (3.0, 0.0)
+    rc.clear()
+    assert rc.at(1000) is None
+    frame = DEFAULTS.nonrolling_frame_id
+    # FLU of B': y = -q' (nose up is negative y), z = -r'
+    assert rate_command_from_flu((0.0, 0.02, -0.01), frame, DEFAULTS)[0] == (-0.02, 0.01)
+    assert rate_command_from_flu((0.0, 1.0, 0.0), frame, DEFAULTS)[0] == (-1.0, 0.0)
+    for vec, fid, reason in (((0.0, math.inf, 0.0), frame, 'not_finite'),
+                             ((0.0, 0.0, 0.0), '', 'wrong_frame'),
+                             ((1e-3, 0.0, 0.0), frame, 'roll_not_controlled'),
+                             ((0.0, 0.0, -1.0001), frame, 'above_limit')):
+        assert rate_command_from_flu(vec, fid, DEFAULTS)[:2] == (None, reason)
+
+
 # ----------------------------------------------------------------------------- refusals
 @pytest.mark.parametrize('node, args, name', [
     ('autopilot_node', [], 'scenario'),                        # nonrolling_1hz: no control section
     ('autopilot_node', ['-p', 'control_period_s:=abc'], 'control_period_s'),
     ('autopilot_node', ['-p', f'scenario:={SCENARIO}', '-p', 'pitch_rate_command_rad_s:=5.0'],
      'pitch_rate_command_rad_s'),
+    ('autopilot_node', ['-p', f'scenario:={PROGRAMME}', '-p', 'yaw_rate_command_rad_s:=0.01'],
+     'yaw_rate_command_rad_s'),                                # the scenario has a programme
+    ('autopilot_node', ['-p', f'scenario:={SCENARIO}', '-p', 'max_rate_command_rad_s:=2.0'],
+     'max_rate_command_rad_s'),
     ('sim_node', ['-p', 'lockstep_control:=true'], 'lockstep_control'),
     ('sim_node', ['-p', f'scenario:={SCENARIO}', '-p', 'lockstep_control:=true', '-p',
                   'control_period_s:=0.015'], 'control_period_s'),
