@@ -12,12 +12,15 @@ What the controller needs and where it comes from (docs/control.md, "The ROS sid
 
 * v', w' [m/s]: the body velocity of ``odom`` (twist, FLU in base_link) -> FRD
   (``conversions.flu_to_frd``) -> B' by the roll angle phi (``conversions.body_frd_to_nonrolling``).
-* q', r' [rad/s]: the body angular velocity of ``odom`` (relative to the Earth frame, as the
-  core's q', r') -> FRD -> B'. The IMU gyro is not used: it measures the inertial rate (plus the
-  Earth's rate and the IMU error model), not the rate the design is made on.
+* q', r' [rad/s]: with ``rate_source`` ``odom`` (default) the body angular velocity of ``odom``
+  (relative to the Earth frame, as the core's q', r') -> FRD -> B'. With ``imu`` the gyro of
+  ``imu`` (relative to inertial space) less the Earth's rate in body axes at the attitude of
+  the same message (``aerobee_sim.control.navigation``; zero on the flat Earth), -> B'; the
+  IMU error model, if sim_node has one on, is what the controller gets.
 * phi [rad]: the roll angle of the body relative to B' (thesis eq 2.3; B' = B at t = 0), integrated
-  here from the odom roll rate p (FLU x = FRD x) by the trapezoidal rule over the published
-  ticks; exact for a roll rate constant between ticks (spin_mode held).
+  here from the roll rate p (of ``odom``, or of the Earth-relative gyro rate; FLU x = FRD x) by
+  the trapezoidal rule over the published ticks; exact for a roll rate constant between ticks
+  (spin_mode held).
 * Mach and qbar [Pa]: ``air/mach`` and ``air/dynamic_pressure``.
 
 A command is computed for an odom sample whose stamp is a multiple of ``control_period_s``, once
@@ -77,6 +80,7 @@ class AutopilotParams:
     yaw_rate_command_rad_s: float = 0.0
     max_rate_command_rad_s: float = 1.0
     nonrolling_frame_id: str = 'base_link_nonrolling'
+    rate_source: str = 'odom'
     reliable_streams: bool = True
 
 
@@ -96,8 +100,11 @@ DESCRIPTIONS = {
                               'at most 1',
     'nonrolling_frame_id': 'header.frame_id a rate_command must carry: the non-rolling frame '
                            "B' with FLU axes (x along the rocket axis)",
+    'rate_source': "Where the body rates come from: 'odom' (the twist, relative to the Earth) "
+                   "or 'imu' (the gyro, relative to inertial space, less the Earth's rate)",
     'reliable_streams': "QoS of the state subscriptions; sim_node's reliable_streams",
 }
+RATE_SOURCES = ('odom', 'imu')
 
 
 def validate(values: dict) -> AutopilotParams:
@@ -126,6 +133,9 @@ def validate(values: dict) -> AutopilotParams:
     if not 0.0 <= out['max_rate_command_rad_s'] <= 1.0:
         raise ParameterError('max_rate_command_rad_s',
                              f"{out['max_rate_command_rad_s']} is outside [0, 1] rad/s")
+    if out['rate_source'] not in RATE_SOURCES:
+        raise ParameterError('rate_source', f"must be one of {', '.join(RATE_SOURCES)}; got "
+                                            f"{out['rate_source']!r}")
     if not out['nonrolling_frame_id'].strip():
         raise ParameterError('nonrolling_frame_id', 'must not be empty')
     return AutopilotParams(**out)
@@ -250,7 +260,7 @@ def _make_node_class():
             super().__init__(node_name, **node_kwargs)
             from geometry_msgs.msg import Vector3Stamped
             from nav_msgs.msg import Odometry
-            from sensor_msgs.msg import FluidPressure, JointState
+            from sensor_msgs.msg import FluidPressure, Imu, JointState
             from std_msgs.msg import Float64, String
 
             from aerobee_sim.control.autopilot import Actuators, ScheduledAutopilot
@@ -304,6 +314,14 @@ def _make_node_class():
             self.create_subscription(FluidPressure, topics.DYNAMIC_PRESSURE_TOPIC, self._on_qbar,
                                      sensor)
             self.create_subscription(Odometry, topics.ODOM_TOPIC, self._on_odom, sensor)
+            self._use_imu = s.rate_source == 'imu'
+            # (stamp, omega FRD wrt E, roll) of the last imu sample
+            self._imu: tuple[int, tuple, float] = (-1, (math.nan,) * 3, math.nan)
+            self._last_t: dict = {'odom': None, 'imu': None}     # for telling a reset
+            if self._use_imu:
+                from aerobee_sim.control.navigation import earth_model, earth_rate_site_ned
+                self.earth_rate_ned = earth_rate_site_ned(earth_model(self.scenario))
+                self.create_subscription(Imu, topics.IMU_TOPIC, self._on_imu, sensor)
             self.create_subscription(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
                                      self._on_rate_command, publisher_qos('command'))
             self.create_timer(0.05, self._try_command)     # a command held back by discovery
@@ -353,15 +371,35 @@ def _make_node_class():
             self._qbar = (_stamp_ns(msg.header.stamp), float(msg.fluid_pressure))
             self._try_command()
 
+        def _on_imu(self, msg: Any) -> None:
+            from aerobee_sim.control.navigation import earth_relative_rate
+            stamp_ns = _stamp_ns(msg.header.stamp)
+            t = stamp_ns * 1e-9
+            self._check_reset('imu', t)
+            g, o = msg.angular_velocity, msg.orientation
+            omega = earth_relative_rate(
+                conversions.flu_to_frd((g.x, g.y, g.z)),
+                conversions.q_ned_from_frd_wxyz((o.x, o.y, o.z, o.w)), self.earth_rate_ned)
+            self._imu = (stamp_ns, omega, self._roll.add(t, omega[0]))
+            self._try_command()
+
+        def _check_reset(self, kind: str, t: float) -> None:
+            """Time went back on a stream: the simulation was reset (once per reset, whichever
+            stream shows it first)."""
+            last = self._last_t[kind]
+            if last is not None and t < last:
+                self._reset()
+            self._last_t[kind] = t
+
         def _on_odom(self, msg: Any) -> None:
             stamp = msg.header.stamp
             t = _stamp_ns(stamp) * 1e-9
             lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-            if self._roll._last is not None and t < self._roll._last[0]:
-                self._reset()
+            self._check_reset('odom', t)
+            if not self._use_imu:
+                # FLU x = FRD x: the roll rate keeps its sign.
+                self._roll.add(t, float(ang.x))
             self._odom_seq += 1
-            # FLU x = FRD x: the roll rate keeps its sign.
-            self._roll.add(t, float(ang.x))
             period = self.settings.control_period_s
             k = round(t / period)
             if abs(t - k * period) > _TOL * period:
@@ -376,6 +414,8 @@ def _make_node_class():
             self.actuators.position[:] = 0.0
             self.engaged = self.tower_clear = False
             self.rate_commands.clear()
+            self._last_t = {'odom': None, 'imu': None}
+            self._imu = (-1, (math.nan,) * 3, math.nan)
             # _odom_seq / _mach_seq run on: one of each per tick, across resets too
 
         # -------------------------------------------------------------- the command
@@ -385,6 +425,10 @@ def _make_node_class():
             stamp, t, v_frd, w_frd, roll = self._odom
             if self._qbar[0] != _stamp_ns(stamp) or self._mach_seq < self._odom_seq:
                 return
+            if self._use_imu:
+                if self._imu[0] != _stamp_ns(stamp):
+                    return      # the gyro of this tick (and its roll increment) not in yet
+                _, w_frd, roll = self._imu
             if self.pub.get_subscription_count() == 0:
                 return      # sim_node's fin_command reader not matched yet: retried by the timer
             self._odom = None

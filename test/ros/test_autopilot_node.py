@@ -559,6 +559,80 @@ def test_rate_command_semantics_without_ros():
         assert rate_command_from_flu(vec, fid, DEFAULTS)[:2] == (None, reason)
 
 
+# ----------------------------------------------------------------------------- IMU rates
+def test_earth_rate_removal_against_the_closed_form_and_the_core_snapshot():
+    """omega_e in the site's NED axes is Omega (cos lat, 0, -sin lat) at the geodetic latitude
+    (WGS84 Omega = 7.292115e-5 rad/s); removed from the core's gyro truth it gives the core's
+    Earth-relative rate."""
+    from aerobee_sim.api import load_scenario, scenario_path
+    from aerobee_sim.control.navigation import (
+        earth_model, earth_rate_site_ned, earth_relative_rate)
+    from aerobee_sim.simulation.simulator import Simulator
+    sc = load_scenario(scenario_path('controlled_rate_hold')).with_overrides(
+        earth='wgs84_rotating')
+    sim = Simulator(sc)
+    lat = math.radians(sc.launch.latitude_deg)
+    omega = 7.292115e-5
+    assert earth_rate_site_ned(sim.model.earth) == pytest.approx(
+        (omega * math.cos(lat), 0.0, -omega * math.sin(lat)), rel=1e-12, abs=1e-18)
+    flat = load_scenario(scenario_path('controlled_rate_hold'))
+    assert earth_rate_site_ned(earth_model(flat)) == (0.0, 0.0, 0.0)
+    assert earth_rate_site_ned(earth_model(sc)) == earth_rate_site_ned(sim.model.earth)
+    while sim.t_s < 5.0:
+        sim.step(0.01)
+    snap = sim.snapshot()
+    got = earth_relative_rate(snap.omega_inertial_body_rad_s, snap.q_ned_from_body,
+                              earth_rate_site_ned(sim.model.earth))
+    assert got == pytest.approx(snap.omega_body_rad_s, abs=1e-15)
+    assert max(abs(a - b) for a, b in zip(snap.omega_inertial_body_rad_s,
+                                          snap.omega_body_rad_s)) > 3e-5
+
+
+def test_rates_from_the_imu_on_the_rotating_earth_equal_the_headless_loop(
+        harness, real_factory, designed, tmp_path):
+    """rate_source:=imu on a rotating Earth: the gyro (inertial rate) less the Earth's rate
+    gives the loop of the true Earth-relative state (headless ``fly``); the gyro itself is off
+    it by the Earth's rate (tens of microradians per second), more than the loop's agreement."""
+    from sensor_msgs.msg import Imu
+    from aerobee_sim.config import load_scenario
+    from aerobee_sim.control.autopilot import ScheduledAutopilot
+    from aerobee_sim.control.closed_loop import fly, step_metrics
+    from aerobee_sim.paths import config_dir
+    text = (config_dir() / 'scenarios' / SCENARIO).read_text()
+    text = text.replace('vehicle: ../vehicle/', f'vehicle: {config_dir()}/vehicle/')
+    path = tmp_path / 'controlled_rotating.yaml'
+    path.write_text(text + '\nearth: wgs84_rotating\n')
+    _, _, points = designed
+    t_end = 27.5
+    imu = harness.collect(topics.IMU_TOPIC, Imu, qos.subscriber_qos('sensor', 1000))
+    sim, ap, odom = _closed_loop(harness, real_factory, designed, t_end, scenario=str(path),
+                                 engage_time_s=25.0, rate_command_time_s=26.0,
+                                 pitch_rate_command_rad_s=TARGET, rate_source='imu')
+    assert sim.lockstep_timeouts == 0 and ap.engaged
+    h = _history(ap)
+    _, overshoot, settle = step_metrics(h['t_s'], h['x_sp'][:, 2], 26.0, TARGET)
+    assert settle < 1.0 and overshoot < 0.10 and not h['saturated'].any()
+    scenario = load_scenario(path)
+    assert scenario.earth == 'wgs84_rotating'
+    headless = fly(scenario, ScheduledAutopilot(points), _step_at(26.0), t_end_s=t_end,
+                   t_start_s=25.0).arrays()
+    q_err, r_err, p_err = _agreement(h, headless, t_end)
+    by_stamp = {(m.header.stamp.sec, m.header.stamp.nanosec): m for m in odom}
+    raw = max(max(abs(m.angular_velocity.y - by_stamp[k].twist.twist.angular.y),
+                  abs(m.angular_velocity.z - by_stamp[k].twist.twist.angular.z))
+              for m in imu if (k := (m.header.stamp.sec, m.header.stamp.nanosec)) in by_stamp)
+    print(f'DDS (imu rates, rotating Earth) vs headless: max |dq| {q_err:.3e}, |dr| '
+          f'{r_err:.3e} rad/s, |d panel| {p_err:.3e} rad; gyro - odom rate up to {raw:.3e} rad/s')
+    assert raw > 1e-5
+    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+
+
+def _step_at(t_step):
+    def command(t):
+        return (TARGET if t >= t_step - 1e-9 else 0.0, 0.0)
+    return command
+
+
 # ----------------------------------------------------------------------------- refusals
 @pytest.mark.parametrize('node, args, name', [
     ('autopilot_node', [], 'scenario'),                        # nonrolling_1hz: no control section
@@ -569,6 +643,8 @@ def test_rate_command_semantics_without_ros():
      'yaw_rate_command_rad_s'),                                # the scenario has a programme
     ('autopilot_node', ['-p', f'scenario:={SCENARIO}', '-p', 'max_rate_command_rad_s:=2.0'],
      'max_rate_command_rad_s'),
+    ('autopilot_node', ['-p', f'scenario:={SCENARIO}', '-p', 'rate_source:=gyro'],
+     'rate_source'),
     ('sim_node', ['-p', 'lockstep_control:=true'], 'lockstep_control'),
     ('sim_node', ['-p', f'scenario:={SCENARIO}', '-p', 'lockstep_control:=true', '-p',
                   'control_period_s:=0.015'], 'control_period_s'),
