@@ -2,7 +2,7 @@
 of the controlled configuration (issue 12).
 
     .venv/bin/python -m aerobee_sim.control.study [--scenario nonrolling_1hz] [--out docs/img]
-        [--autopilot]
+        [--autopilot] [--closed-loop]
 
 flies the scenario headless, linearises the core's derivative along the ascent
 (:func:`~aerobee_sim.control.linearise.linearise_along`), prints the table of docs/control.md
@@ -10,7 +10,9 @@ flies the scenario headless, linearises the core's derivative along the ascent
 time and Mach, the gyroscopic split of the spinning airframe's two modes, and the frequency
 response of the pitch rate to a pitch torque at the schedule's points (python-control ``bode``);
 with ``--autopilot`` the design table of the controlled vehicle's rate autopilot and its closed
-loop (a rate step and a gust, against the uncontrolled airframe).
+loop (a rate step and a gust, against the uncontrolled airframe); with ``--closed-loop`` the
+figures and plots of the shipped closed-loop scenarios (controlled_gust.yaml,
+controlled_pitch_programme.yaml) that the lock-step tests fly over DDS.
 """
 from __future__ import annotations
 
@@ -287,12 +289,155 @@ def _autopilot_plots(out_dir, step_t_s, step_c, step_f, gust_c, gust_f, points):
     plt.close(fig)
 
 
+#: The shipped closed-loop scenarios of the rate autopilot (the lock-step tests fly the same).
+GUST_SCENARIO = 'controlled_gust'
+PROGRAMME_SCENARIO = 'controlled_pitch_programme'
+ENGAGE_T_S = 25.0
+GUST_BAND_RAD_S = 0.01
+
+
+def _designed(name: str):
+    """(scenario, design points) of a shipped controlled scenario, as autopilot_node designs
+    them at start-up (the schedule on the scenario's nominal, uncontrolled flight)."""
+    from aerobee_sim.api import load_scenario, scenario_path
+    from aerobee_sim.control.closed_loop import design_schedule
+    from aerobee_sim.simulation.batch import run_flight
+    from aerobee_sim.simulation.model import FlightModel
+    sc = load_scenario(scenario_path(name))
+    return sc, design_schedule(run_flight(sc, record_dt_s=0.05), FlightModel(sc))
+
+
+def programme_windows(programme, t_end_s: float, hold_tail_s: float = 0.5,
+                      step_s: float = 0.1):
+    """(ramps, hold ends, steps) of a rate programme's table: a segment between two points
+    with the same rates is a hold (its last ``hold_tail_s``, and after the last point up to
+    ``t_end_s``), one with different rates a ramp if it lasts ``step_s`` or more, else a step
+    (its end time)."""
+    ts = programme.t_s
+    rates = list(zip(programme.pitch_rate_rad_s, programme.yaw_rate_rad_s))
+    ramps, holds, steps = [], [], []
+    for i in range(len(ts) - 1):
+        a, b = ts[i], ts[i + 1]
+        if rates[i] == rates[i + 1] or programme.interpolation == 'hold':
+            holds.append((max(a, b - hold_tail_s), b))
+        elif b - a >= step_s:
+            ramps.append((a, b))
+        else:
+            steps.append(b)
+    if t_end_s > ts[-1]:
+        holds.append((max(ts[-1], t_end_s - hold_tail_s), t_end_s))
+    return ramps, holds, steps
+
+
+def closed_loop_report(out_dir: Path | None = None) -> str:
+    """The figures of the shipped closed-loop scenarios, flown headless as the lock-step tests
+    fly them over DDS (the same to 1e-11): the gust (controlled_gust.yaml) and the pitch
+    programme (controlled_pitch_programme.yaml), controlled (engaged at 25 s) and
+    uncontrolled (zero panels); plots into ``out_dir`` if given."""
+    from aerobee_sim.control.autopilot import ScheduledAutopilot
+    from aerobee_sim.control.closed_loop import fly, gust_metrics, step_metrics
+    lines = []
+    sc, points = _designed(GUST_SCENARIO)
+    limit = math.degrees(sc.vehicle.top.control.max_deflection_rad)
+    t_end = 34.0
+    gust_c = fly(sc, ScheduledAutopilot(points), None, t_end_s=t_end,
+                 t_start_s=ENGAGE_T_S).arrays()
+    gust_f = fly(sc, None, None, t_end_s=t_end).arrays()
+    for name, run in (('controlled', gust_c), ('uncontrolled', gust_f)):
+        t = run['t_s']
+        k = int(np.argmax(np.linalg.norm(run['wind_ned_m_s'], axis=1) > 0.0))
+        peak, t_peak, reversal, settle = gust_metrics(t, run['q_rad_s'], run['r_rad_s'], t[k],
+                                                      GUST_BAND_RAD_S)
+        if name == 'controlled':
+            lines.append(f'{sc.name}: 10 m/s wind step met at t = {t[k]:.2f} s (Mach '
+                         f"{run['mach'][k]:.2f}, {run['altitude_m'][k]:.0f} m), autopilot "
+                         f'engaged at {ENGAGE_T_S:g} s, rate command 0')
+        late = np.hypot(run['q_rad_s'], run['r_rad_s'])[t >= t[k] + 3.0 - 1e-9].max()
+        lines.append(f'  {name}: peak |e| {peak:.4f} rad/s at +{t_peak:.2f} s, reversal '
+                     f'{100 * reversal:.1f} %, within {GUST_BAND_RAD_S:g} rad/s after '
+                     f'{settle:.2f} s, |e| <= {late:.5f} rad/s from +3 s, max panel '
+                     f"{math.degrees(np.abs(run['panels_rad']).max()):.2f} deg (limit "
+                     f"{limit:g}), limits active: {'yes' if run['saturated'].any() else 'no'}")
+    sc, points = _designed(PROGRAMME_SCENARIO)
+    prog = sc.rate_programme
+    t_end = 32.5
+    prog_c = fly(sc, ScheduledAutopilot(points), None, t_end_s=t_end,
+                 t_start_s=ENGAGE_T_S).arrays()
+    prog_f = fly(sc, None, None, t_end_s=t_end).arrays()
+    ramps, holds, steps = programme_windows(prog, t_end)
+    big = max(max(abs(v) for v in prog.pitch_rate_rad_s), max(abs(v) for v in prog.yaw_rate_rad_s))
+    lines.append(f'{sc.name}: {len(prog.t_s)} points from {prog.t_s[0]:g} to {prog.t_s[-1]:g} s '
+                 f'({prog.interpolation}), largest rate {big:g} rad/s, autopilot engaged at '
+                 f'{ENGAGE_T_S:g} s')
+    for name, run in (('controlled', prog_c), ('uncontrolled', prog_f)):
+        t = run['t_s']
+        e = np.hypot(run['q_rad_s'] - run['q_cmd_rad_s'], run['r_rad_s'] - run['r_cmd_rad_s'])
+
+        def worst(windows):
+            return max(e[(t >= a - 1e-9) & (t < b - 1e-9)].max() for a, b in windows)
+        text = (f'  {name}: max |e| on the ramps {worst(ramps):.4f} rad/s, at the ends of the '
+                f'holds {worst(holds):.4f} rad/s')
+        if name == 'controlled':
+            for ts in steps:
+                i = int(np.argmin(np.abs(t - ts)))
+                axis = 'q' if abs(run['q_cmd_rad_s'][i] - run['q_cmd_rad_s'][i - 1]) > \
+                    abs(run['r_cmd_rad_s'][i] - run['r_cmd_rad_s'][i - 1]) else 'r'
+                until = min([b for b in steps if b > ts] + [t_end])
+                w = t < until - 1e-9
+                rise, over, settle = step_metrics(t[w], run[f'{axis}_rad_s'][w], ts,
+                                                  run[f'{axis}_cmd_rad_s'][i])
+                text += (f"; {axis}' step at {ts:g} s: rise {rise:.2f} s, overshoot "
+                         f'{100 * over:.1f} %, settling (5 %) {settle:.2f} s')
+            text += (f"; max panel {math.degrees(np.abs(run['panels_rad']).max()):.2f} deg, "
+                     f"limits active: {'yes' if run['saturated'].any() else 'no'}")
+        lines.append(text)
+    if out_dir is not None:
+        _closed_loop_plots(Path(out_dir), gust_c, gust_f, prog_c, prog_f)
+    return '\n'.join(lines)
+
+
+def _closed_loop_plots(out_dir, gust_c, gust_f, prog_c, prog_f):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for c, f, name, title, xlim in (
+            (gust_c, gust_f, 'control_gust.png',
+             f'{GUST_SCENARIO}: 10 m/s wind step at 30 s, rate command 0', (29.5, 34.0)),
+            (prog_c, prog_f, 'control_programme.png',
+             f'{PROGRAMME_SCENARIO}: commanded rate programme', (25.5, 32.5))):
+        fig, ax = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
+        for a, k, label in ((ax[0], 'q', "pitch rate q' [rad/s]"),
+                            (ax[1], 'r', "yaw rate r' [rad/s]")):
+            a.plot(c['t_s'], c[f'{k}_cmd_rad_s'], ':k', lw=2, label='commanded')
+            a.plot(c['t_s'], c[f'{k}_rad_s'], label='controlled (achieved)')
+            a.plot(f['t_s'], f[f'{k}_rad_s'], '--', label='uncontrolled (zero panels)')
+            a.set_ylabel(label)
+        ax[2].plot(c['t_s'], np.degrees(c['delta_pitch_rad']), label="pitch command (B')")
+        ax[2].plot(c['t_s'], np.degrees(c['delta_yaw_rad']), label="yaw command (B')")
+        for j in range(c['panels_rad'].shape[1]):
+            ax[2].plot(c['t_s'], np.degrees(c['panels_rad'][:, j]), lw=0.6,
+                       label=f'panel {j} (actuator output)')
+        ax[2].set_ylabel('deflection [deg]')
+        ax[2].set_xlabel('time from ignition [s]')
+        for a in ax:
+            a.grid(True)
+            a.legend(fontsize=8, loc='best')
+            a.set_xlim(*xlim)
+        fig.suptitle(f'{title} (headless; the same over DDS in lock-step)')
+        fig.tight_layout()
+        fig.savefig(out_dir / name, dpi=80)
+        plt.close(fig)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     ap.add_argument('--scenario', default='nonrolling_1hz')
     ap.add_argument('--out', default=None, help='directory for the figures (none: table only)')
     ap.add_argument('--autopilot', action='store_true',
                     help='also design and fly the rate autopilot of the controlled vehicle')
+    ap.add_argument('--closed-loop', action='store_true',
+                    help='also fly the shipped closed-loop scenarios (gust, pitch programme)')
     args = ap.parse_args(argv)
     result = fly_nominal(args.scenario)
     print(schedule_table(result))
@@ -303,6 +448,8 @@ def main(argv=None) -> int:
             print(f'wrote {p}')
     if args.autopilot:
         print(autopilot_report(args.scenario, args.out))
+    if args.closed_loop:
+        print(closed_loop_report(args.out))
     return 0
 
 
