@@ -1,7 +1,7 @@
 """docs/control.md: the table and the summary of the modes over the nominal flight, and the
 autopilot's design table and closed-loop figures, are what
-``python -m aerobee_sim.control.study --autopilot`` prints (rerun here), so no number on the page
-is typed by hand."""
+``python -m aerobee_sim.control.study --autopilot --closed-loop`` prints (rerun here), so no number
+on the page, nor in the README's closed-loop block, is typed by hand."""
 import contextlib
 import io
 import re
@@ -26,7 +26,7 @@ def _block(text, marker):
 def test_control_doc_table_and_summary_come_from_the_study_command(tmp_path):
     out = io.StringIO()
     with contextlib.redirect_stdout(out):
-        assert study.main(['--out', str(tmp_path), '--autopilot']) == 0
+        assert study.main(['--out', str(tmp_path), '--autopilot', '--closed-loop']) == 0
     printed = out.getvalue()
     text = DOC.read_text()
     table = _block(text, '<!-- control-table -->')
@@ -35,7 +35,11 @@ def test_control_doc_table_and_summary_come_from_the_study_command(tmp_path):
     assert table in printed
     assert summary in printed
     assert autopilot in printed
+    readme = (DOC.parent.parent / 'README.md').read_text()
+    for page in (text, readme):
+        assert _block(page, '<!-- closed-loop-table -->') in printed
     for name in ('control_short_period.png', 'control_gyroscopic.png', 'control_bode.png',
-                 'control_closed_loop.png', 'control_autopilot_poles.png'):
+                 'control_closed_loop.png', 'control_autopilot_poles.png', 'control_gust.png',
+                 'control_programme.png'):
         assert (tmp_path / name).stat().st_size > 10_000
         assert f'img/{name}' in text

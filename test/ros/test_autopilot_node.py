@@ -382,6 +382,7 @@ def test_gust_over_dds_meets_the_rejection_spec_and_agrees_with_the_headless_loo
     assert headless['t_s'][np.argmax(w > 0.0)] == pytest.approx(t_g, abs=1e-9)
 
 
+@pytest.mark.slow      # another 30 s lock-step flight; the 3.10 CI run leaves it out
 def test_uncontrolled_vehicle_over_dds_fails_the_gust_spec(harness, real_factory,
                                                           gust_designed):
     """The same gust over the same lock-step loop, autopilot never engaged (zero panels)."""
@@ -533,6 +534,8 @@ def test_rate_command_topic_stamped_ahead_is_followed_and_bad_ones_rejected(
     headless = fly(scenario, ScheduledAutopilot(points), command, t_end_s=t_end,
                    t_start_s=25.0).arrays()
     q_err, r_err, p_err = _agreement(h, headless, t_end)
+    print(f'DDS vs headless (rate_command): max |dq| {q_err:.3e} rad/s, |dr| {r_err:.3e} '
+          f'rad/s, |d panel| {p_err:.3e} rad')
     assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
 
 
@@ -588,6 +591,7 @@ def test_earth_rate_removal_against_the_closed_form_and_the_core_snapshot():
                                           snap.omega_body_rad_s)) > 3e-5
 
 
+@pytest.mark.slow      # another 30 s lock-step flight; the 3.10 CI run leaves it out
 def test_rates_from_the_imu_on_the_rotating_earth_equal_the_headless_loop(
         harness, real_factory, designed, tmp_path):
     """rate_source:=imu on a rotating Earth: the gyro (inertial rate) less the Earth's rate
