@@ -46,7 +46,8 @@ nose up, r' > 0 nose right], at each control instant t, is the first that applie
 a throttled warning and no effect (the run goes on; counted in ``rejections``): a wrong frame id
 (``wrong_frame``), a non-finite component (``not_finite``), a roll component other than 0
 (``roll_not_controlled``: the autopilot does not command roll) or abs(q'_c) or abs(r'_c) above
-``max_rate_command_rad_s`` (``above_limit``).
+``max_rate_command_rad_s`` (``above_limit``), a stamp after the scenario's ``t_max_s``
+(``wrong_stamp``: a wall-clock stamp, which would never apply).
 
 Run: ``ros2 run aerobee_sim autopilot_node --ros-args -p scenario:=controlled_rate_hold.yaml``.
 """
@@ -176,10 +177,15 @@ class RateCommands:
 
 
 def rate_command_from_flu(vector: tuple[float, float, float], frame_id: str,
-                          settings: AutopilotParams) -> tuple[Optional[tuple[float, float]],
+                          settings: AutopilotParams, stamp_s: float = 0.0,
+                          t_max_s: float = math.inf) -> tuple[Optional[tuple[float, float]],
                                                               str, str]:
-    """((q'_c, r'_c) in B' FRD, '', '') for an acceptable rate_command vector (FLU axes of B'),
-    else (None, reason, detail)."""
+    """((q'_c, r'_c) in B' FRD, '', '') for an acceptable rate_command vector (FLU axes of B')
+    stamped ``stamp_s`` [s of sim time], else (None, reason, detail)."""
+    if stamp_s > t_max_s:
+        return None, 'wrong_stamp', (f'stamp {stamp_s:.9g} s is after the end of the simulation '
+                                     f'(t_max_s {t_max_s:g} s): a wall-clock stamp? The stamp '
+                                     'is the sim time from which the command applies (0: at once)')
     if frame_id != settings.nonrolling_frame_id:
         return None, 'wrong_frame', (f"frame_id '{frame_id}' is not the non-rolling frame "
                                      f"'{settings.nonrolling_frame_id}'")
@@ -340,8 +346,9 @@ def _make_node_class():
 
         def _on_rate_command(self, msg: Any) -> None:
             v = msg.vector
-            rates, reason, detail = rate_command_from_flu((v.x, v.y, v.z), msg.header.frame_id,
-                                                          self.settings)
+            rates, reason, detail = rate_command_from_flu(
+                (v.x, v.y, v.z), msg.header.frame_id, self.settings,
+                _stamp_ns(msg.header.stamp) * 1e-9, self.scenario.integration.t_max_s)
             if rates is None:
                 self.rejected_commands += 1
                 self.rejections.add(topics.RATE_COMMAND_TOPIC, reason)

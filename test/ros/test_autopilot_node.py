@@ -560,6 +560,10 @@ def test_rate_command_semantics_without_ros():
                              ((1e-3, 0.0, 0.0), frame, 'roll_not_controlled'),
                              ((0.0, 0.0, -1.0001), frame, 'above_limit')):
         assert rate_command_from_flu(vec, fid, DEFAULTS)[:2] == (None, reason)
+    # a wall-clock stamp (2026) is far past any flight: it would never apply
+    assert rate_command_from_flu((0.0, 0.0, 0.0), frame, DEFAULTS, 1.8e9, 900.0)[:2] == \
+        (None, 'wrong_stamp')
+    assert rate_command_from_flu((0.0, 0.0, 0.0), frame, DEFAULTS, 900.0, 900.0)[0] == (0.0, 0.0)
 
 
 # ----------------------------------------------------------------------------- IMU rates
