@@ -113,3 +113,31 @@ def test_gust_is_rejected_faster_than_by_the_airframe_alone(controlled):
     assert settle_c < 0.5 < 1.0 < settle_f, (settle_c, settle_f)
     assert peak_c < 0.75 * peak_f
     assert not closed['saturated'].any()
+
+
+def test_gust_metrics_on_a_damped_oscillation_against_its_closed_form():
+    """e(t) = A exp(-s t) sin(w t) (yaw), q' = 0: the peak at tan(w t*) = w / s, the next
+    extremum of the opposite sign pi / w later, smaller by exp(-s pi / w); the last exit from
+    the band b lies within half a period before the envelope falls to b."""
+    from aerobee_sim.control.closed_loop import gust_metrics
+    a, s, w, t0 = 0.2, 2.0, 12.0, 30.0
+    t = t0 - 1.0 + np.arange(0, 6.0, 1e-4)
+    tau = np.clip(t - t0, 0.0, None)
+    r = a * np.exp(-s * tau) * np.sin(w * tau)
+    peak, t_peak, reversal, settle = gust_metrics(t, np.zeros_like(t), r, t0, band=0.01)
+    t_star = math.atan2(w, s) / w
+    assert t_peak == pytest.approx(t_star, abs=2e-4)
+    assert peak == pytest.approx(a * math.exp(-s * t_star) * math.sin(w * t_star), rel=1e-6)
+    assert reversal == pytest.approx(math.exp(-s * math.pi / w), rel=1e-5)
+    t_env = math.log(a / 0.01) / s
+    assert t_env - math.pi / w < settle <= t_env
+
+
+def test_programme_windows_of_the_shipped_programme():
+    from aerobee_sim.control.study import programme_windows
+    prog = load_scenario(scenario_path('controlled_pitch_programme')).rate_programme
+    ramps, holds, steps = programme_windows(prog, 32.5)
+    # read off config/scenarios/controlled_pitch_programme.yaml
+    assert ramps == [(26.0, 27.0), (29.0, 29.5)]
+    assert holds == [(28.5, 29.0), (30.0, 30.5), (31.0, 31.5), (32.0, 32.5)]
+    assert steps == [30.51, 31.51]
