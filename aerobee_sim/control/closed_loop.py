@@ -31,6 +31,8 @@ class ClosedLoopRun:
     panels_rad: list = field(default_factory=list)
     alpha_total_rad: list = field(default_factory=list)
     mach: list = field(default_factory=list)
+    altitude_m: list = field(default_factory=list)
+    wind_ned_m_s: list = field(default_factory=list)
     saturated: list = field(default_factory=list)
     events: list = field(default_factory=list)
 
@@ -52,7 +54,8 @@ def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end
         record_dt_s: float = 0.01) -> ClosedLoopRun:
     """Fly ``scenario`` to ``t_end_s`` with the autopilot engaged from ``t_start_s`` (default: the
     first control period after tower clear); ``autopilot=None`` flies the panels at zero (the
-    uncontrolled response). ``rate_command(t) -> (q'_c, r'_c)`` (default zero);
+    uncontrolled response). ``rate_command(t) -> (q'_c, r'_c)`` (default: the scenario's
+    ``rate_programme``, zero without one);
     ``wrench(t) -> (force_body_n, torque_body_nm) or None`` a disturbance set each period;
     ``wind(t) -> (north, east, down) [m/s] or None`` a steady wind added to the scenario's
     (``Simulator.set_wind``): a wind step is a gust."""
@@ -71,6 +74,8 @@ def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end
     iv, iw = model.layout.index('vy_f_m_s'), model.layout.index('vz_f_m_s')
     iq, ir = model.layout.index('q_nr_rad_s'), model.layout.index('r_nr_rad_s')
     iroll = model.layout.index('roll_rad')
+    if rate_command is None and scenario.rate_programme is not None:
+        rate_command = scenario.rate_programme.rates_at
     engaged = False
     next_record = 0.0
     last_wrench = last_wind = None
@@ -109,6 +114,8 @@ def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end
             run.panels_rad.append(tuple(sim.u.fin_deflection_rad))
             run.alpha_total_rad.append(snap.alpha_total_rad)
             run.mach.append(snap.mach)
+            run.altitude_m.append(snap.altitude_m)
+            run.wind_ned_m_s.append(tuple(snap.wind_ned_m_s))
             run.saturated.append(bool(actuators.saturated) if engaged else False)
             next_record += record_dt_s
         for _ in range(steps):
@@ -132,3 +139,21 @@ def step_metrics(t, y, t_step: float, target: float, band: float = 0.05):
     settle = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < t.size else \
         (0.0 if not outside.size else math.inf)
     return float(t[i90] - t[i10]), overshoot, settle
+
+
+def gust_metrics(t, q, r, t_onset: float, band: float = 0.01):
+    """Disturbance rejection of a rate loop commanded to zero, from the gust onset ``t_onset``:
+    (peak transverse rate error |(q', r')| [rad/s], its time after the onset [s], the reversal
+    (the largest excursion of the opposite sign along the peak's direction after the peak, as a
+    fraction of the peak), the settling time [s] after which |(q', r')| stays within ``band``)."""
+    t, q, r = np.asarray(t), np.asarray(q), np.asarray(r)
+    after = t >= t_onset - 1e-9
+    t, e = t[after] - t_onset, np.column_stack([q[after], r[after]])
+    mag = np.hypot(e[:, 0], e[:, 1])
+    i = int(np.argmax(mag))
+    u = e[i] / mag[i]
+    reversal = max(0.0, float(-(e[i:] @ u).min()) / float(mag[i]))
+    outside = np.flatnonzero(mag > band)
+    settle = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < t.size else \
+        (0.0 if not outside.size else math.inf)
+    return float(mag[i]), float(t[i]), reversal, settle
