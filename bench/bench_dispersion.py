@@ -29,11 +29,23 @@ from aerobee_sim.paths import config_dir
 
 
 def _run(scenario, n, spec, workers, batch_size=None):
+    """The run figures of n samples; with workers, on a LocalCluster whose workers have flown
+    a warm-up batch first (imports and the tables loaded), so that the rates are those of a
+    long run, not of its first seconds."""
     with tempfile.TemporaryDirectory() as tmp:
-        run = run_dispersion(scenario, n, Path(tmp) / 'mc', dispersion=spec, seed=1,
-                             workers=workers, batch_size=batch_size, progress=False,
-                             plots=False)
-    return run.summary['run']
+        if not workers:
+            return run_dispersion(scenario, n, Path(tmp) / 'mc', dispersion=spec, seed=1,
+                                  workers=0, progress=False, plots=False).summary['run']
+        from distributed import Client, LocalCluster
+        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                          dashboard_address=None, silence_logs=40) as cluster, \
+                Client(cluster) as client:
+            client.wait_for_workers(workers)
+            run_dispersion(scenario, 2 * workers, Path(tmp) / 'warm', dispersion=spec, seed=2,
+                           batch_size=1, progress=False, plots=False, client=client)
+            return run_dispersion(scenario, n, Path(tmp) / 'mc', dispersion=spec, seed=1,
+                                  batch_size=batch_size, progress=False, plots=False,
+                                  client=client).summary['run']
 
 
 def _empty_task_overhead(n_tasks: int = 200) -> float:
@@ -90,8 +102,8 @@ def _profile(scenario, spec):
 
 
 def cost_split(scenario, spec) -> None:
-    """Derivative evaluations of samples 0-3 of seed 1: every input, all but the residual wind,
-    the residual wind alone (the profile's points shorten the steps)."""
+    """Derivative evaluations of samples 0-3 of seed 1 at the study's integration settings:
+    every input, all but the residual wind, the residual wind alone."""
     import dataclasses
     import statistics
     trees = NominalTrees.read(scenario)
@@ -102,7 +114,8 @@ def cost_split(scenario, spec) -> None:
                                                                                residual=None)),
                       ('the residual wind alone', dataclasses.replace(zero,
                                                                      residual=spec.residual))):
-        n = [fly_sample(scenario, sample_overrides(sp, trees, sp.draw(1, i)), names)[0]['nfev']
+        n = [fly_sample(scenario, sample_overrides(sp, trees, sp.draw(1, i)), names,
+                        scenario_overrides=spec.scenario_overrides)[0]['nfev']
              for i in range(4)]
         print(f'{label}: derivative evaluations, mean of samples 0-3 of seed 1 = '
               f'{statistics.mean(n):.0f}')
