@@ -68,6 +68,34 @@ def test_zero_dispersion_is_the_flight_commands_flight(tmp_path):
     assert e['semi_major_m'] < 1e-6 and e['semi_minor_m'] < 1e-6
 
 
+def test_a_study_with_its_own_integration_settings_is_the_flight_with_those_settings(tmp_path):
+    """The shipped aerobee150a study flies rtol 1e-5 and a velocity tolerance of 1e-2 m/s: its
+    zero-dispersion samples are `flight --set` of those keys, bit for bit, and not the flight at
+    the scenario's own tolerance."""
+    two_stage = config_dir() / 'scenarios' / 'aerobee150a_two_stage.yaml'
+    spec = load_dispersion('aerobee150a').zeroed()
+    sets = []
+    for key, value in spec.scenario_overrides.items():
+        text = yaml.safe_dump(value, default_flow_style=True).replace('\n...\n', '').strip()
+        sets += ['--set', f'{key}={text}']
+    assert flight_cli.main([str(two_stage), '--out', str(tmp_path / 'flight'), '--quiet',
+                            '--no-plots', *sets]) == 0
+    ref = json.loads((tmp_path / 'flight' / 'summary.json').read_text())
+    assert flight_cli.main([str(two_stage), '--out', str(tmp_path / 'own'), '--quiet',
+                            '--no-plots']) == 0
+    own = json.loads((tmp_path / 'own' / 'summary.json').read_text())
+    run = run_dispersion(two_stage, 2, tmp_path / 'mc', dispersion=spec, workers=0,
+                         progress=False, plots=False)
+    assert json.loads((tmp_path / 'mc' / 'run.json').read_text())['overrides'] == \
+        spec.scenario_overrides
+    for row in run.rows:
+        assert row['apogee_m'] == ref['apogee']['altitude_m']
+        assert row['sustainer_impact_east_m'] == ref['impact']['east_m']
+        assert row['nfev'] == ref['derivative_evaluations']
+    assert ref['derivative_evaluations'] < 0.5 * own['derivative_evaluations']
+    assert ref['apogee']['altitude_m'] != own['apogee']['altitude_m']
+
+
 def test_failed_samples_are_kept_with_inputs_and_reason(tmp_path):
     # an elevation offset drawn in [1, 3] deg on the 88 deg launcher: above 2 deg the scenario
     # is invalid (elevation > 90), and only those samples fail

@@ -95,6 +95,7 @@ def _kepler(r0, v0, t):
     return f * r0 + g * v0
 
 
+@pytest.mark.slow          # 3000 s of orbit in both formulations (CI: 3.12 only)
 @pytest.mark.parametrize('frame', ['body', 'non_rolling'])
 def test_drag_free_flight_with_j2_off_follows_kepler_and_conserves_energy_and_momentum(frame):
     dyn, earth = _dynamics(frame, gravitation=_point_mass)

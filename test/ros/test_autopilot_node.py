@@ -438,6 +438,7 @@ def _tracking(t, q, r, q_c, r_c):
     return worst(RAMPS), worst(HOLD_ENDS)
 
 
+@pytest.mark.slow          # a whole closed-loop flight over DDS (CI: 3.12 only)
 def test_pitch_programme_over_dds_is_tracked_to_spec_and_equals_the_headless_loop(
         harness, real_factory, designed):
     from aerobee_sim.config import load_scenario
@@ -481,6 +482,7 @@ def test_pitch_programme_over_dds_is_tracked_to_spec_and_equals_the_headless_loo
     assert hold_free > 0.5 * PROG_MAX
 
 
+@pytest.mark.slow          # a whole closed-loop flight over DDS (CI: 3.12 only)
 def test_rate_command_topic_stamped_ahead_is_followed_and_bad_ones_rejected(
         harness, real_factory, designed):
     """A programme sent ahead on rate_command (stamps = the sim times from which each applies;
