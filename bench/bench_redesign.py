@@ -37,6 +37,20 @@ def _export_before(dest: Path, before: str = BEFORE) -> Path:
     return dest
 
 
+def _timed_call(model, events):
+    """A call of the free-flight derivative of a model of today's layout on the bench's state
+    (after ignition; 15 km, 600 m/s, small incidence)."""
+    x, u = events.ignite(model, 0.0, model.initial_state(), model.initial_inputs(),
+                         model.scenario.initial_spin_rad_s)
+    x[model.layout.slices['velocity']] = [600.0, 8.0, -12.0]
+    x[model.layout.index('down_m')] = -15000.0
+    f = model.derivative('free')
+
+    def call(f=f, x=x, u=u):
+        return f(10.0, x, u)
+    return call
+
+
 def main() -> None:
     import argparse
     p = argparse.ArgumentParser()
@@ -67,23 +81,9 @@ def main() -> None:
                     return before(10.0, y)
             else:                                    # a core of today's layout
                 from aerobee_old.simulation import events as old_events
-                y, u_old = old_events.ignite(om, 0.0, om.initial_state(), om.initial_inputs(),
-                                             om.scenario.initial_spin_rad_s)
-                y[om.layout.slices['velocity']] = [600.0, 8.0, -12.0]
-                y[om.layout.index('down_m')] = -15000.0
-                f_old = om.derivative('free')
-
-                def call_before(f_old=f_old, y=y, u_old=u_old):
-                    return f_old(10.0, y, u_old)
+                call_before = _timed_call(om, old_events)
             m = FlightModel(load_scenario(ROOT / 'config' / 'scenarios' / f'{name}.yaml'))
-            x, u = events.ignite(m, 0.0, m.initial_state(), m.initial_inputs(),
-                                 m.scenario.initial_spin_rad_s)
-            x[m.layout.slices['velocity']] = [600.0, 8.0, -12.0]
-            x[m.layout.index('down_m')] = -15000.0
-            after = m.derivative('free')
-
-            def call_after(after=after, x=x, u=u):
-                return after(10.0, x, u)
+            call_after = _timed_call(m, events)
             a = b = float('inf')
             for _ in range(30):
                 a = min(a, timeit.timeit(call_before, number=3000) / 3000)

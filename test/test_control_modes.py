@@ -21,7 +21,6 @@ and the flight condition; nothing is compared with an earlier output of the code
       omega_{1,2} = (P / 2) (1 +- sqrt(1 - 4 I_y M_alpha' / (I_x p)^2)),  M_alpha' = I_y M_alpha,
   and in every case the signed frequencies add up to P (the trace of the complex system).
 """
-import dataclasses
 import math
 
 import numpy as np

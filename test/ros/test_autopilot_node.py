@@ -334,6 +334,20 @@ def _gust_figures(t, q, r, t_onset):
     return mag[i], max(0.0, -along.min()) / mag[i], t[outside[-1] + 1]
 
 
+def _equals_headless(h, scenario, points, command, t_end, label):
+    """The same scenario, schedule and engagement flown by the headless loop (``fly``): the DDS
+    history must equal it to 1e-9 at every control instant. Returns the headless arrays."""
+    from aerobee_sim.control.autopilot import ScheduledAutopilot
+    from aerobee_sim.control.closed_loop import fly
+    headless = fly(scenario, ScheduledAutopilot(points), command, t_end_s=t_end,
+                   t_start_s=25.0).arrays()
+    q_err, r_err, p_err = _agreement(h, headless, t_end)
+    print(f'DDS vs headless ({label}): max |dq| {q_err:.3e} rad/s, |dr| {r_err:.3e} rad/s, '
+          f'|d panel| {p_err:.3e} rad')
+    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+    return headless
+
+
 def _agreement(h, headless, t_end):
     """Max |difference| of q', r' and the panels between the DDS history and ``fly`` at the same
     control instants."""
@@ -349,8 +363,6 @@ def _agreement(h, headless, t_end):
 
 def test_gust_over_dds_meets_the_rejection_spec_and_agrees_with_the_headless_loop(
         harness, real_factory, gust_designed):
-    from aerobee_sim.control.autopilot import ScheduledAutopilot
-    from aerobee_sim.control.closed_loop import fly
     from geometry_msgs.msg import Vector3Stamped
     scenario, _, points = gust_designed
     t_end = 33.1
@@ -372,12 +384,7 @@ def test_gust_over_dds_meets_the_rejection_spec_and_agrees_with_the_headless_loo
     late = h['t_s'] >= t_g + 3.0 - 1e-9
     assert late.any() and np.hypot(h['x_sp'][late, 2], h['x_sp'][late, 3]).max() < 1e-3
     # the same scenario, schedule and engagement in the headless loop
-    headless = fly(scenario, ScheduledAutopilot(points), None, t_end_s=t_end,
-                   t_start_s=25.0).arrays()
-    q_err, r_err, p_err = _agreement(h, headless, t_end)
-    print(f'DDS vs headless (gust): max |dq| {q_err:.3e} rad/s, |dr| {r_err:.3e} rad/s, '
-          f'|d panel| {p_err:.3e} rad')
-    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+    headless = _equals_headless(h, scenario, points, None, t_end, 'gust')
     w = np.linalg.norm(headless['wind_ned_m_s'], axis=1)
     assert headless['t_s'][np.argmax(w > 0.0)] == pytest.approx(t_g, abs=1e-9)
 
@@ -442,7 +449,6 @@ def _tracking(t, q, r, q_c, r_c):
 def test_pitch_programme_over_dds_is_tracked_to_spec_and_equals_the_headless_loop(
         harness, real_factory, designed):
     from aerobee_sim.config import load_scenario
-    from aerobee_sim.control.autopilot import ScheduledAutopilot
     from aerobee_sim.control.closed_loop import fly, step_metrics
     from aerobee_sim.paths import config_dir
     _, model, points = designed        # the programme does not change the nominal (unflown)
@@ -469,12 +475,7 @@ def test_pitch_programme_over_dds_is_tracked_to_spec_and_equals_the_headless_loo
     assert settle < 1.0 and overshoot < 0.10
     assert not h['saturated'].any()
     scenario = load_scenario(config_dir() / 'scenarios' / PROGRAMME)
-    headless = fly(scenario, ScheduledAutopilot(points), None, t_end_s=t_end,
-                   t_start_s=25.0).arrays()
-    q_err, r_err, p_err = _agreement(h, headless, t_end)
-    print(f'DDS vs headless (programme): max |dq| {q_err:.3e} rad/s, |dr| {r_err:.3e} rad/s, '
-          f'|d panel| {p_err:.3e} rad')
-    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+    _equals_headless(h, scenario, points, None, t_end, 'programme')
     # the airframe alone (zero panels) does not follow it
     free = fly(scenario, None, None, t_end_s=t_end).arrays()
     _, hold_free = _tracking(free['t_s'], free['q_rad_s'], free['r_rad_s'],
@@ -489,8 +490,7 @@ def test_rate_command_topic_stamped_ahead_is_followed_and_bad_ones_rejected(
     FLU axes of B': vector.y = -q', vector.z = -r'), with bad messages among them: the loop
     follows it as the headless loop with the same command, and meets the step spec."""
     from geometry_msgs.msg import Vector3Stamped
-    from aerobee_sim.control.autopilot import ScheduledAutopilot
-    from aerobee_sim.control.closed_loop import fly, step_metrics
+    from aerobee_sim.control.closed_loop import step_metrics
     scenario, _, points = designed
     ap = _autopilot(harness, designed, engage_time_s=25.0)
     pub = harness.probe.create_publisher(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
@@ -533,12 +533,7 @@ def test_rate_command_topic_stamped_ahead_is_followed_and_bad_ones_rejected(
           f'yaw step overshoot {over_r:.4f}, settle {settle_r:.3f} s')
     assert settle_q < 1.0 and over_q < 0.10 and settle_r < 1.0 and over_r < 0.10
     assert not h['saturated'].any()
-    headless = fly(scenario, ScheduledAutopilot(points), command, t_end_s=t_end,
-                   t_start_s=25.0).arrays()
-    q_err, r_err, p_err = _agreement(h, headless, t_end)
-    print(f'DDS vs headless (rate_command): max |dq| {q_err:.3e} rad/s, |dr| {r_err:.3e} '
-          f'rad/s, |d panel| {p_err:.3e} rad')
-    assert q_err < 1e-9 and r_err < 1e-9 and p_err < 1e-9
+    _equals_headless(h, scenario, points, command, t_end, 'rate_command')
 
 
 def test_rate_command_semantics_without_ros():

@@ -79,7 +79,7 @@ def test_sim_node_core_rtf0_apogee_matches_batch_flight(harness, real_factory):
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.simulation.batch import run_flight
 
-    node = harness.sim_node(real_factory, real_time_factor=0.0)
+    harness.sim_node(real_factory, real_time_factor=0.0)
     events = harness.collect(topics.EVENTS_TOPIC, String, qos.subscriber_qos('events'))
     # About 7 s of wall time to apogee at ~23x real time.
     assert harness.spin_until(lambda: any('"apogee"' in m.data for m in events), 60.0)
