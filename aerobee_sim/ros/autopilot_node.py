@@ -331,9 +331,42 @@ def _make_node_class():
             self.create_subscription(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
                                      self._on_rate_command, publisher_qos('command'))
             self.create_timer(0.05, self._try_command)     # a command held back by discovery
+            from diagnostic_msgs.msg import DiagnosticArray
+            from rclpy.clock import Clock, ClockType
+            from aerobee_sim.ros import diagnostics
+            self._pub_diagnostics = self.create_publisher(
+                DiagnosticArray, diagnostics.DIAGNOSTICS_TOPIC, publisher_qos('diagnostics'))
+            self.create_timer(diagnostics.DIAGNOSTICS_PERIOD_S, self._publish_diagnostics,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
             self.get_logger().info(
                 f'{len(points)} design points, control period {s.control_period_s:g} s, '
                 f'engaged from t = {s.engage_time_s:g} s')
+
+        # -------------------------------------------------------------- diagnostics
+        def diagnostic_status(self) -> Any:
+            """The autopilot's DiagnosticStatus now: engaged or not, commands sent, the rate
+            source, the last command, the rejected rate commands by reason."""
+            from aerobee_sim.ros import diagnostics
+            last = self.last or {}
+            values: dict[str, Any] = {
+                'engaged': self.engaged, 'commands_sent': self.commands,
+                'rate_source': self.settings.rate_source,
+                'control_period_s': self.settings.control_period_s,
+                'last_command_t_s': float(last.get('t_s', math.nan)),
+                'rejected_commands': self.rejected_commands,
+                **self.rejections.as_values()}
+            if self.rejected_commands:
+                level, message = diagnostics.WARN, f'rejected: {self.last_rejection}'
+            else:
+                level = diagnostics.OK
+                message = 'engaged' if self.engaged else 'waiting to engage'
+            return diagnostics.make_status(f'{self.get_name()}: control', level, message,
+                                           values)
+
+        def _publish_diagnostics(self) -> None:
+            from aerobee_sim.ros import diagnostics
+            self._pub_diagnostics.publish(diagnostics.make_array(
+                self.get_clock().now().to_msg(), [self.diagnostic_status()]))
 
         # -------------------------------------------------------------- inputs
         def _on_event(self, msg: Any) -> None:

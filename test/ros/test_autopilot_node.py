@@ -536,6 +536,43 @@ def test_rate_command_topic_stamped_ahead_is_followed_and_bad_ones_rejected(
     _equals_headless(h, scenario, points, command, t_end, 'rate_command')
 
 
+def test_autopilot_diagnostics_report_the_rejected_rate_commands(harness, designed):
+    """/diagnostics of autopilot_node: not engaged, nothing sent, and each rejected rate_command
+    counted by reason with a WARN level naming the last one."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import Vector3Stamped
+    from aerobee_sim.ros import diagnostics
+    ap = _autopilot(harness, designed)
+    arrays = harness.collect(diagnostics.DIAGNOSTICS_TOPIC, DiagnosticArray,
+                             qos.subscriber_qos('diagnostics'))
+    pub = harness.probe.create_publisher(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
+                                         qos.publisher_qos('command'))
+    assert harness.spin_until(lambda: pub.get_subscription_count() > 0, 5.0)
+    for y, frame in ((math.nan, ap.settings.nonrolling_frame_id), (0.0, 'base_link')):
+        m = Vector3Stamped()
+        m.header.frame_id = frame
+        m.header.stamp.sec = 27
+        m.vector.y = y
+        pub.publish(m)
+    assert harness.spin_until(lambda: ap.rejected_commands == 2, 5.0)
+
+    def status():
+        for array in reversed(arrays):
+            for st in array.status:
+                if st.name == 'autopilot_node: control':
+                    return st
+        return None
+    assert harness.spin_until(
+        lambda: (st := status()) is not None and st.level == bytes([diagnostics.WARN]), 5.0)
+    st = status()
+    values = {kv.key: kv.value for kv in st.values}
+    assert values['engaged'] == 'false' and values['commands_sent'] == '0'
+    assert values['rejected_commands'] == '2'
+    assert values['rejected rate_command: not_finite'] == '1'
+    assert values['rejected rate_command: wrong_frame'] == '1'
+    assert st.message.startswith('rejected: rate_command')
+
+
 def test_rate_command_semantics_without_ros():
     from aerobee_sim.ros.autopilot_node import (
         DEFAULTS, RateCommands, rate_command_from_flu)
