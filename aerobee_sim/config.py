@@ -91,7 +91,7 @@ class _Reader:
         else:
             value = self.data[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise self.error(key, f'expected a number, got {value!r}')
+            raise self.error(key, f'expected a number, got {value!r}' + _yaml_number_hint(value))
         value = float(value)
         if not math.isfinite(value):
             raise self.error(key, f'must be finite, got {value!r}')
@@ -148,6 +148,19 @@ class _Reader:
                 if key not in reader.known:
                     raise reader.error(str(key), 'unknown key' + did_you_mean(
                         str(key), sorted(reader.known)))
+
+
+def _yaml_number_hint(value: Any) -> str:
+    """PyYAML (YAML 1.1) reads 1e-2 as text: say how to write it as a number."""
+    if isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            return ''
+        if math.isfinite(number) and re.fullmatch(r'[-+]?\d+[eE][-+]?\d+', value.strip()):
+            mantissa, exponent = value.strip().lower().split('e')
+            return f' (YAML reads {value} as text: write {mantissa}.0e{exponent})'
+    return ''
 
 
 def did_you_mean(key: str, known) -> str:

@@ -167,3 +167,14 @@ def test_overrides_are_validated_like_the_files():
     assert s.spin_commands[0].rate_rad_s == 2.0
     # the shipped file is untouched by an override
     assert load_scenario(SCENARIO).launch.elevation_deg == 88.0
+
+
+def test_an_exponent_without_a_point_is_refused_with_how_to_write_it():
+    # PyYAML (YAML 1.1) reads 1e-2 as the string '1e-2'
+    with pytest.raises(ConfigError, match=r"integration\.rtol: expected a number, got '1e-5' "
+                                          r"\(YAML reads 1e-5 as text: write 1\.0e-5\)"):
+        load_scenario(config_dir() / 'scenarios' / 'nonrolling_1hz.yaml',
+                      {'integration.rtol': '1e-5'})
+    with pytest.raises(ConfigError, match=r"got 'fast'$"):
+        load_scenario(config_dir() / 'scenarios' / 'nonrolling_1hz.yaml',
+                      {'integration.rtol': 'fast'})
