@@ -94,3 +94,14 @@ def test_dryden_turbulence_gets_a_seed_per_sample_and_keeps_the_profile(tmp_path
     assert len(seeds) == 3
     # zero dispersion: the scenario's own wind, untouched
     assert 'wind' not in sample_overrides(spec.zeroed(), trees, spec.zeroed().draw(5, 0))
+
+
+def test_a_sigma_written_1e_2_is_refused_with_how_to_write_it(tmp_path):
+    from aerobee_sim.config import ConfigError
+    from aerobee_sim.dispersion.spec import load_dispersion
+    path = tmp_path / 'bad.yaml'
+    path.write_text("name: bad\ninputs:\n  - name: x\n    paths: ['launch.elevation_deg']\n"
+                    "    mode: offset\n    sigma: 1e-2\n")
+    with pytest.raises(ConfigError, match=r"inputs\[0\] \(x\): sigma: expected a finite number, "
+                                          r"got '1e-2' \(YAML reads 1e-2 as text: write 1\.0e-2\)"):
+        load_dispersion(path)

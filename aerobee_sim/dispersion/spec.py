@@ -37,7 +37,8 @@ from typing import Any
 import numpy as np
 import yaml
 
-from aerobee_sim.config import ConfigError, _path_parts, did_you_mean, find_file
+from aerobee_sim.config import (ConfigError, _path_parts, _yaml_number_hint, did_you_mean,
+                                find_file)
 from aerobee_sim.paths import config_dir
 
 MODES = ('offset', 'scale', 'set')
@@ -173,7 +174,8 @@ def _number(d, key, where, default=None):
         return default
     v = d[key]
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-        raise ConfigError(f'{where}: {key}: expected a finite number, got {v!r}')
+        raise ConfigError(f'{where}: {key}: expected a finite number, got {v!r}'
+                          + _yaml_number_hint(v))
     return float(v)
 
 
