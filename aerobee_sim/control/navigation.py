@@ -1,4 +1,5 @@
-"""What the rate autopilot needs from a gyro (issue 12): the body's rate relative to the Earth.
+"""What the rate autopilot needs from the published state (issue 12): the body's rate relative to
+the Earth, the roll angle of the body relative to the non-rolling frame B', and vectors in B'.
 
 The design and the core's q', r' (and the roll angle phi of B') are rates relative to the
 Earth frame E. A gyro measures the rate relative to inertial space, omega_gyro = omega_body +
@@ -17,6 +18,9 @@ removed: it is what the controller then gets.
 """
 from __future__ import annotations
 
+import math
+from typing import Optional, Sequence
+
 from aerobee_sim.dynamics import quaternion as quat
 
 Vec3 = tuple[float, float, float]
@@ -24,7 +28,6 @@ Vec3 = tuple[float, float, float]
 
 def earth_model(scenario):
     """The scenario's Earth model (as ``FlightModel`` makes it; no aerodynamics loaded)."""
-    import math
     from aerobee_sim.earth import EARTH_MODELS
     from aerobee_sim.environment.geodesy import LaunchSite as GeodeticSite
     launch = scenario.launch
@@ -46,3 +49,32 @@ def earth_relative_rate(gyro_frd, q_ned_from_frd, earth_rate_ned: Vec3) -> Vec3:
     sample (body FRD, relative to inertial space) and the attitude (w, x, y, z)."""
     e = quat.rotate_inverse(quat.normalized(q_ned_from_frd), earth_rate_ned)
     return (float(gyro_frd[0]) - e[0], float(gyro_frd[1]) - e[1], float(gyro_frd[2]) - e[2])
+
+
+def body_frd_to_nonrolling(v_frd: Sequence[float], roll_rad: float) -> Vec3:
+    """Components in the non-rolling frame B' of a vector given in body FRD, for the body
+    rolled by ``roll_rad`` relative to B' about their common x axis (thesis eq 2.3:
+    y_B = c y' + s z', z_B = -s y' + c z'; this is its inverse)."""
+    c, s = math.cos(roll_rad), math.sin(roll_rad)
+    x, y, z = v_frd
+    return (float(x), c * y - s * z, s * y + c * z)
+
+
+class RollIntegrator:
+    """The roll angle phi of the body relative to B' (thesis eq 2.3; B' = B at t = 0) from
+    samples of the roll rate p [rad/s]: the trapezoidal rule, exact for a rate linear between
+    samples; a sample earlier than the last (a reset of the simulation) starts again at 0."""
+
+    def __init__(self) -> None:
+        self.roll_rad = 0.0
+        self._last: Optional[tuple[float, float]] = None
+
+    def add(self, t_s: float, p_rad_s: float) -> float:
+        if self._last is not None:
+            t0, p0 = self._last
+            if t_s < t0:            # the simulation was reset
+                self.roll_rad = 0.0
+            else:
+                self.roll_rad += 0.5 * (p0 + p_rad_s) * (t_s - t0)
+        self._last = (t_s, p_rad_s)
+        return self.roll_rad

@@ -11,14 +11,15 @@ sim_node's lock-step (``lockstep_control``) waits for.
 What the controller needs and where it comes from (docs/control.md, "The ROS side"):
 
 * v', w' [m/s]: the body velocity of ``odom`` (twist, FLU in base_link) -> FRD
-  (``conversions.flu_to_frd``) -> B' by the roll angle phi (``conversions.body_frd_to_nonrolling``).
+  (``conversions.flu_to_frd``) -> B' by the roll angle phi (``navigation.body_frd_to_nonrolling``).
 * q', r' [rad/s]: with ``rate_source`` ``odom`` (default) the body angular velocity of ``odom``
   (relative to the Earth frame, as the core's q', r') -> FRD -> B'. With ``imu`` the gyro of
   ``imu`` (relative to inertial space) less the Earth's rate in body axes at the attitude of
   the same message (``aerobee_sim.control.navigation``; zero on the flat Earth), -> B'; the
   IMU error model, if sim_node has one on, is what the controller gets.
-* phi [rad]: the roll angle of the body relative to B' (thesis eq 2.3; B' = B at t = 0), integrated
-  here from the roll rate p (of ``odom``, or of the Earth-relative gyro rate; FLU x = FRD x) by
+* phi [rad]: the roll angle of the body relative to B' (thesis eq 2.3; B' = B at t = 0),
+  integrated (``navigation.RollIntegrator``) from the roll rate p (of ``odom``, or of the
+  Earth-relative gyro rate; FLU x = FRD x) by
   the trapezoidal rule over the published ticks; exact for a roll rate constant between ticks
   (spin_mode held).
 * Mach and qbar [Pa]: ``air/mach`` and ``air/dynamic_pressure``.
@@ -60,11 +61,12 @@ import sys
 from dataclasses import dataclass
 from typing import Any, Optional
 
+from aerobee_sim.control.navigation import RollIntegrator, body_frd_to_nonrolling
 from aerobee_sim.ros import conversions, topics
 from aerobee_sim.ros.params import ParameterError
 
 __all__ = ['AutopilotParams', 'validate', 'check_programme', 'RateCommands',
-           'rate_command_from_flu', 'RollIntegrator', 'AutopilotNode', 'main']
+           'rate_command_from_flu', 'AutopilotNode', 'main']
 
 _TOL = 1e-6       # a stamp within this share of a period of k * period is the control instant
 
@@ -230,24 +232,6 @@ def design(scenario: Any) -> tuple[Any, list]:
     model = FlightModel(scenario)
     nominal = run_flight(scenario, record_dt_s=0.05)
     return model, design_schedule(nominal, model)
-
-
-class RollIntegrator:
-    """phi = integral of the roll rate p (trapezoidal rule over the samples), from 0 at t = 0."""
-
-    def __init__(self) -> None:
-        self.roll_rad = 0.0
-        self._last: Optional[tuple[float, float]] = None
-
-    def add(self, t_s: float, p_rad_s: float) -> float:
-        if self._last is not None:
-            t0, p0 = self._last
-            if t_s < t0:            # the simulation was reset
-                self.roll_rad = 0.0
-            else:
-                self.roll_rad += 0.5 * (p0 + p_rad_s) * (t_s - t0)
-        self._last = (t_s, p_rad_s)
-        return self.roll_rad
 
 
 def _stamp_ns(stamp: Any) -> int:
@@ -478,8 +462,8 @@ def _make_node_class():
                 self.get_logger().info(f'autopilot engaged at t = {t:.3f} s')
             panels = (0.0,) * len(self.joint_names)
             d_pitch = d_yaw = 0.0
-            v_nr = conversions.body_frd_to_nonrolling(v_frd, roll)
-            w_nr = conversions.body_frd_to_nonrolling(w_frd, roll)
+            v_nr = body_frd_to_nonrolling(v_frd, roll)
+            w_nr = body_frd_to_nonrolling(w_frd, roll)
             cmd = self.rate_command_at(t, _stamp_ns(stamp))
             if self.engaged:
                 d_pitch, d_yaw = self.autopilot.update(

@@ -219,12 +219,3 @@ def fin_joint_names(fin_set: str, n_panels: int) -> tuple[str, ...]:
     number in FRD and FLU (no conversion): delta_i > 0 raises the incidence of panel i for a
     transverse velocity along its normal n_i = (0, cos psi_i, -sin psi_i) in FRD."""
     return tuple(f'{fin_set}_{i}' for i in range(int(n_panels)))
-
-
-def body_frd_to_nonrolling(v_frd: Sequence[float], roll_rad: float) -> Vec3:
-    """Components in the non-rolling frame B' of a vector given in body FRD, for the body
-    rolled by ``roll_rad`` relative to B' about their common x axis (thesis eq 2.3:
-    y_B = c y' + s z', z_B = -s y' + c z'; this is its inverse)."""
-    c, s = math.cos(roll_rad), math.sin(roll_rad)
-    x, y, z = v_frd
-    return (float(x), c * y - s * z, s * y + c * z)

@@ -98,7 +98,7 @@ def _history(ap):
 
 # ----------------------------------------------------------------------------- no ROS
 def test_roll_integrator_is_the_trapezoidal_rule_and_restarts_on_a_reset():
-    from aerobee_sim.ros.autopilot_node import RollIntegrator
+    from aerobee_sim.control.navigation import RollIntegrator
     roll = RollIntegrator()
     a, b, dt = 6.283185307179586, 0.3, 0.01
     for k in range(101):                       # p = a + b t: the trapezoidal rule is exact
@@ -109,7 +109,7 @@ def test_roll_integrator_is_the_trapezoidal_rule_and_restarts_on_a_reset():
 
 
 def test_body_to_nonrolling_inverts_the_thesis_roll_rotation():
-    from aerobee_sim.ros.conversions import body_frd_to_nonrolling
+    from aerobee_sim.control.navigation import body_frd_to_nonrolling
     phi, y_nr, z_nr = 0.7, 0.3, -1.1
     c, s = math.cos(phi), math.sin(phi)
     body = (2.0, c * y_nr + s * z_nr, -s * y_nr + c * z_nr)       # thesis eq 2.3
