@@ -272,7 +272,6 @@ def _make_node_class():
             self.rate_commands = RateCommands()
             from aerobee_sim.ros.diagnostics import Rejections
             self.rejections = Rejections()
-            self.rejected_commands = 0
             self.last_rejection = ''
             if points is None:
                 self.get_logger().info('designing the gain schedule on the nominal flight ...')
@@ -327,6 +326,11 @@ def _make_node_class():
                 f'engaged from t = {s.engage_time_s:g} s')
 
         # -------------------------------------------------------------- diagnostics
+        @property
+        def rejected_commands(self) -> int:
+            """Rate commands refused since start, all reasons."""
+            return self.rejections.total
+
         def diagnostic_status(self) -> Any:
             """The autopilot's DiagnosticStatus now: engaged or not, commands sent, the rate
             source, the last command, the rejected rate commands by reason."""
@@ -367,7 +371,6 @@ def _make_node_class():
                 (v.x, v.y, v.z), msg.header.frame_id, self.settings,
                 _stamp_ns(msg.header.stamp) * 1e-9, self.scenario.integration.t_max_s)
             if rates is None:
-                self.rejected_commands += 1
                 self.rejections.add(topics.RATE_COMMAND_TOPIC, reason)
                 self.last_rejection = f'{topics.RATE_COMMAND_TOPIC}: {detail}'
                 self.get_logger().warning(f'rejected {topics.RATE_COMMAND_TOPIC}: {detail}',

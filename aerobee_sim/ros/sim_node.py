@@ -117,7 +117,6 @@ class SimNode(Node):
         self.imu_frame_id: str = s['imu_frame_id']
 
         self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
-        self.rejected_commands = 0
         self.last_rejection = ''
         self.rejections = diagnostics.Rejections()
         self.catch_up_dropped_s = 0.0     # sim time given up by the catch-up cap, in total
@@ -481,10 +480,14 @@ class SimNode(Node):
                                                              [status]))
 
     # ------------------------------------------------------------------------------ commands
+    @property
+    def rejected_commands(self) -> int:
+        """Commands refused since start, all topics and reasons."""
+        return self.rejections.total
+
     def _reject(self, what: str, reason: str, kind: str) -> None:
         """Count and log a refused command; ``kind`` is the reason's short name for
         /diagnostics ('not_finite', 'above_limit', 'wrong_frame')."""
-        self.rejected_commands += 1
         self.rejections.add(what, kind)
         self.last_rejection = f'{what}: {reason}'
         self.get_logger().warning(f'rejected {what}: {reason}', throttle_duration_sec=1.0)
