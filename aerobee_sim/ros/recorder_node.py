@@ -65,7 +65,9 @@ from aerobee_sim.ros.startup import init_or_refuse, type_hint
 
 __all__ = ['RecorderNode', 'RecorderStartError', 'make_run_dir', 'main']
 
-
+#: Wall time [s] a pacing recorder waits, after its odom reader matched, for its other readers to
+#: match the writers the graph shows before it lets sim_node start without them.
+_MATCH_WAIT_S = 5.0
 
 _ROS_TYPE_KIND = {'BOOL': 'bool', 'DOUBLE': 'double', 'INTEGER': 'integer', 'STRING': 'string',
                   'DOUBLE_ARRAY': 'double_array'}
@@ -208,6 +210,11 @@ class RecorderNode(Node):
             self._msg_ack = Header(frame_id=self.get_fully_qualified_name())
             self._ack_stamp = self._msg_ack.stamp          # 0: nothing processed yet
         self._subs = []
+        self._sub_by_name: dict[str, Any] = {}
+        self._pacing_ready = False
+        self._odom_matched_at: float | None = None
+        #: spec name -> publishers this subscription is matched with now (DDS matched status).
+        self.publishers_matched: dict[str, int] = {}
         #: spec name -> fully qualified name (namespace and remapping applied), as in the bag.
         self.bag_names: dict[str, str] = {}
         best_effort = p['stream_reliability'] == 'best_effort'
@@ -227,8 +234,10 @@ class RecorderNode(Node):
             sub = self.create_subscription(
                 msg_type, spec.name, self._make_callback(spec, msg_type), qos, raw=True,
                 event_callbacks=SubscriptionEventCallbacks(
-                    incompatible_qos=self._incompatible_qos_callback(spec.name)))
+                    incompatible_qos=self._incompatible_qos_callback(spec.name),
+                    matched=self._matched_callback(spec.name)))
             self._subs.append(sub)
+            self._sub_by_name[spec.name] = sub
             self.bag_names[spec.name] = sub.topic_name
 
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -377,6 +386,17 @@ class RecorderNode(Node):
                 throttle_duration_sec=10.0)
         return callback
 
+    def _matched_callback(self, name: str) -> Callable[[Any], None]:
+        # The reader's own match, not the graph's: a volatile reliable reader takes a writer's
+        # samples only from its match on, so a publisher that waits for this line loses none.
+        def callback(status: Any) -> None:
+            first = name not in self.publishers_matched and status.current_count > 0
+            self.publishers_matched[name] = status.current_count
+            if first:
+                self.get_logger().info(f"subscribed to '{self.bag_names.get(name, name)}': "
+                                       f'matched {status.current_count} publisher(s)')
+        return callback
+
     def _stamped_decoder(self, name: str, msg_type: Any) -> Callable[[bytes], None]:
         state = self._streams[name]
         joiner = self._joiner
@@ -417,9 +437,31 @@ class RecorderNode(Node):
             self._ack_stamp = msg.header.stamp
             self._send_ack()
 
+    def _readers_matched(self) -> bool:
+        """Whether every reader has matched each writer the graph shows on its topic, and odom
+        has one: the reader's side of discovery done, so no first sample can be missed."""
+        if self._pacing_ready:
+            return True
+        if self.publishers_matched.get(topics.ODOM_TOPIC, 0) < 1:
+            return False
+        now = time.monotonic()
+        if self._odom_matched_at is None:
+            self._odom_matched_at = now
+        unmatched = [self.bag_names[name] for name, sub in self._sub_by_name.items()
+                     if self.publishers_matched.get(name, 0) < sub.get_publisher_count()]
+        if unmatched and now - self._odom_matched_at < _MATCH_WAIT_S:
+            return False
+        if unmatched:
+            # An incompatible QoS (already warned) never matches: pace what does match.
+            self.get_logger().warning(f'pacing without a match on {", ".join(unmatched)} after '
+                                      f'{_MATCH_WAIT_S:g} s')
+        self._pacing_ready = True
+        return True
+
     def _send_ack(self) -> None:
-        """Tell sim_node (pace_subscribers) which odom stamp this recorder has processed."""
-        if self._pub_pace is not None and not self.finalized:
+        """Tell sim_node (pace_subscribers) which odom stamp this recorder has processed; the
+        first acknowledgement (which lets a paced sim_node start) waits for the readers' match."""
+        if self._pub_pace is not None and not self.finalized and self._readers_matched():
             ack = self._msg_ack
             ack.stamp = self._ack_stamp
             self._pub_pace.publish(ack)
@@ -562,6 +604,7 @@ class RecorderNode(Node):
             dropped_total += dropped
             values[f'{self.bag_names[name]} received'] = state.received
             values[f'{self.bag_names[name]} dropped'] = dropped
+            values[f'{self.bag_names[name]} publishers matched'] = self.publishers_matched.get(name, 0)
         values['messages_dropped'] = dropped_total
         level = diagnostics.WARN if dropped_total else diagnostics.OK
         message = (f'{dropped_total} messages dropped' if dropped_total else

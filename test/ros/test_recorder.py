@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from test_recorder_support import (G_M_S2, BallisticSim, fly, make_sim_node, start_recorder,
-                                   wait_for_line)
+from test_recorder_support import (G_M_S2, RECORDED_STREAMS, BallisticSim, fly, make_sim_node,
+                                   start_recorder, wait_for_line, wait_recorder_matched)
 
 pytest.importorskip('rclpy')
 from rosbags.rosbag2 import Reader  # noqa: E402
@@ -62,6 +62,9 @@ def _record_flight(tmp_path: Path, ros_context, rtf: float, namespace: str | Non
         wait_for_line(recorder, 'recording to')
         node = make_sim_node(ros_context, rtf, namespace=namespace, **sim_kwargs)
         try:
+            # Both ends matched before the first tick: otherwise the first samples may go
+            # before the recorder's reader knows their writer (a CI run lost one, probably so).
+            wait_recorder_matched(recorder, [fq(n, namespace or '') for n in RECORDED_STREAMS])
             fly(ros_context, node, until=lambda: recorder.poll() is not None, also=also)
             published = dict(node.published)
         finally:
@@ -147,8 +150,8 @@ def test_recorder_rtf1_default_rates_no_message_lost(tmp_path, ros_context):
     for topic, count in published.items():
         report = summary['topics'][topic]
         assert report['published'] == count
-        assert report['dropped'] == 0, topic
-        assert report['gaps'] == 0, topic
+        assert report['dropped'] == 0, (topic, report)
+        assert report['gaps'] == 0, (topic, report)
     assert summary['messages_dropped'] == 0
     assert summary['gaps_detected'] == 0
     assert summary['samples_written'] == published[topics.ODOM_TOPIC] >= 201
@@ -195,8 +198,8 @@ def test_recorder_bag_names_fully_qualified_and_offered_qos_read_by_mcap(tmp_pat
 
 def test_recorder_diagnostics_received_dropped_per_topic_and_bytes_written(tmp_path, ros_context):
     """recorder_node's /diagnostics during a 4 s real-time flight: per (fully qualified) topic
-    the messages received, never more than the flight published and never decreasing; nothing
-    dropped; the bytes written grow and stay within the final size of the bag plus the CSV."""
+    the messages received, never more than the flight published and never decreasing; the
+    publishers each reader matched; nothing dropped; the bytes written grow and stay within the final size of the bag plus the CSV."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray
 
@@ -221,6 +224,8 @@ def test_recorder_diagnostics_received_dropped_per_topic_and_bytes_written(tmp_p
         assert series == sorted(series), key
     last = values[-1]
     assert 0 < int(last['/odom received']) <= published['odom']
+    # Its readers' own matched status: the one sim_node.
+    assert all(int(v['/odom publishers matched']) == 1 for v in values)
     assert int(last['messages_dropped']) == 0 and all(s.level == b'\x00' for s in statuses)
     assert int(last['bytes_written']) > int(values[0]['bytes_written']) >= 0
     final = (sum(p.stat().st_size for p in (run_dir / 'bag').glob('*.mcap'))
@@ -398,3 +403,42 @@ def test_recorder_invalid_or_unknown_parameter_refused_naming_it(tmp_path, bad, 
     if named == 'output_dr':
         assert 'did you mean output_dir?' in err
     assert not (tmp_path / 'out' / 'run').exists()     # nothing written
+
+
+def test_paced_recorder_first_ack_waits_for_its_readers_match(tmp_path, ros_context):
+    """A pacing recorder does not announce itself (its first ``pace`` acknowledgement is what
+    lets a paced sim_node start) before its odom reader has matched a writer: with no publisher
+    nothing comes in 1.5 s; an odom publisher appears and the acknowledgement follows."""
+    import rclpy
+    from nav_msgs.msg import Odometry
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import Header
+
+    from aerobee_sim.ros import pacing, qos
+    recorder = start_recorder(tmp_path, '-p', 'pace:=true')
+    node = rclpy.create_node('pace_listener', context=ros_context)
+    executor = SingleThreadedExecutor(context=ros_context)
+    acks = []
+    try:
+        wait_for_line(recorder, 'recording to')
+        node.create_subscription(Header, pacing.PACE_TOPIC, acks.append, qos.subscriber_qos('pace'))
+        executor.add_node(node)
+
+        def spin_for(seconds):
+            end = time.monotonic() + seconds
+            while time.monotonic() < end and not acks:
+                executor.spin_once(timeout_sec=0.05)
+        deadline = time.monotonic() + 10.0
+        while node.count_publishers(pacing.PACE_TOPIC) == 0:   # the pace writer is discovered
+            assert time.monotonic() < deadline
+            executor.spin_once(timeout_sec=0.05)
+        spin_for(1.5)                                         # three heartbeats' time
+        assert acks == []
+        node.create_publisher(Odometry, topics.ODOM_TOPIC, qos.publisher_qos('sensor'))
+        spin_for(10.0)
+        assert acks and acks[0].stamp.sec == 0 and acks[0].stamp.nanosec == 0
+    finally:
+        executor.shutdown(timeout_sec=1.0)
+        node.destroy_node()
+        recorder.send_signal(signal.SIGINT)
+        _finish(recorder)

@@ -155,6 +155,29 @@ def wait_for_line(proc: subprocess.Popen, text: str, timeout_s: float = 20.0) ->
     raise AssertionError(f'no {text!r} within {timeout_s} s')
 
 
+def wait_recorder_matched(proc: subprocess.Popen, bag_names, timeout_s: float = 20.0) -> list[str]:
+    """Read the recorder's stderr until it logged its own (DDS reader side) match of every topic.
+
+    The graph (``count_subscribers``) shows the writer's side only; a volatile reliable reader
+    that matches its writer later takes only the samples after its match. Returns the lines read,
+    for the error report."""
+    wanted = set(bag_names)
+    lines = []
+    deadline = time.monotonic() + timeout_s
+    while wanted and time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        if not line and proc.poll() is not None:
+            raise AssertionError(f'recorder exited ({proc.returncode}): {"".join(lines)}')
+        lines.append(line)
+        for name in list(wanted):
+            if f"subscribed to '{name}': matched" in line:
+                wanted.discard(name)
+    if wanted:
+        raise AssertionError(f'recorder matched no publisher of {sorted(wanted)} within '
+                             f'{timeout_s} s: {"".join(lines)[-2000:]}')
+    return lines
+
+
 def wait_matched(node, topic_names, timeout_s: float = 10.0) -> None:
     """Wait until every topic has a subscriber in the graph (discovery done, no spinning needed)."""
     deadline = time.monotonic() + timeout_s
