@@ -7,7 +7,8 @@ Commit b9971d4 is the last core before the redesign. Its package is exported fro
 scratch directory and imported under another name, so both right-hand sides run in the same
 interpreter, alternately, on the same free-flight state (15 km, 600 m/s, small incidence);
 alternating in one process cancels most of this shared machine's drift, which two separate runs
-do not. Prints the best of 30 rounds of 3000 evaluations for each, in microseconds.
+do not. Prints the best of 30 rounds of 3000 evaluations for each, in microseconds, and the
+median and quartiles of the rounds' after / before ratios (a round's pair ran back to back).
 """
 from __future__ import annotations
 
@@ -56,7 +57,9 @@ def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument('--before', default=BEFORE, help=f'the commit to compare with ({BEFORE}: '
                    'the last core before the redesign)')
-    before_rev = p.parse_args().before
+    p.add_argument('--rounds', type=int, default=30, help='alternating rounds of 3000 calls')
+    args = p.parse_args()
+    before_rev, rounds = args.before, args.rounds
     with tempfile.TemporaryDirectory() as tmp:
         old_root = _export_before(Path(tmp), before_rev)
         sys.path.insert(0, str(old_root))
@@ -69,7 +72,7 @@ def main() -> None:
         from aerobee_sim.simulation import events
         from aerobee_sim.simulation.model import FlightModel
         print(f'one free-flight derivative evaluation, before ({before_rev}) and after, best of '
-              '30:')
+              f'{rounds} rounds, and the after / before ratio of the rounds\' pairs:')
         for name in ('body_0hz', 'body_1hz', 'nonrolling_1hz'):
             om = OldModel(old_load(old_root / 'config' / 'scenarios' / f'{name}.yaml'))
             if hasattr(om, 'eom'):                   # the core before the redesign
@@ -84,12 +87,17 @@ def main() -> None:
                 call_before = _timed_call(om, old_events)
             m = FlightModel(load_scenario(ROOT / 'config' / 'scenarios' / f'{name}.yaml'))
             call_after = _timed_call(m, events)
-            a = b = float('inf')
-            for _ in range(30):
-                a = min(a, timeit.timeit(call_before, number=3000) / 3000)
-                b = min(b, timeit.timeit(call_after, number=3000) / 3000)
+            times_a, times_b = [], []
+            for _ in range(rounds):
+                times_a.append(timeit.timeit(call_before, number=3000) / 3000)
+                times_b.append(timeit.timeit(call_after, number=3000) / 3000)
+            a, b = min(times_a), min(times_b)
+            # Each round's pair ran back to back, so its ratio sees one state of the machine.
+            ratios = sorted(tb / ta for ta, tb in zip(times_a, times_b))
+            q1, med, q3 = (ratios[int(f * (len(ratios) - 1))] for f in (0.25, 0.5, 0.75))
             print(f'  {name:16s} before {1e6 * a:6.2f} us   after {1e6 * b:6.2f} us   '
-                  f'({100.0 * (b / a - 1.0):+.1f} %)')
+                  f'({100.0 * (b / a - 1.0):+.1f} %)   pairs: median {100.0 * (med - 1.0):+.1f} %, '
+                  f'quartiles {100.0 * (q1 - 1.0):+.1f} / {100.0 * (q3 - 1.0):+.1f} %')
 
 
 if __name__ == '__main__':

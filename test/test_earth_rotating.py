@@ -31,7 +31,7 @@ W = OMEGA_E_RAD_S
 
 
 def _vacuum(h):
-    return 288.0, 0.0, 0.0, 340.0, 1.8e-5
+    return 288.0, 0.0, 0.0, 340.0
 
 
 class _NoForces:

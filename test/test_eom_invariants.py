@@ -42,7 +42,7 @@ class _UniformEarth:
 
 
 def _vacuum(h):
-    return 288.0, 0.0, 0.0, 340.0, 1.8e-5
+    return 288.0, 0.0, 0.0, 340.0
 
 
 class _NoForces:

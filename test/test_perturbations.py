@@ -62,8 +62,8 @@ def test_drag_and_normal_force_scales():
 def test_density_scale_multiplies_the_density_only():
     m = _model({'perturbations.density_scale': 1.07})
     for h in (0.0, 12000.0, 60000.0):
-        t, p, rho, a_s, mu = atmosphere(h)
-        assert m.atmosphere(h) == pytest.approx((t, p, 1.07 * rho, a_s, mu), rel=1e-15)
+        t, p, rho, a_s, _mu = atmosphere(h)
+        assert m.atmosphere(h) == pytest.approx((t, p, 1.07 * rho, a_s), rel=1e-15)
 
 
 def test_unknown_stage_and_bad_values_are_refused():

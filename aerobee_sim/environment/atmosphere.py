@@ -121,7 +121,9 @@ _G_TOP = G0 * (R0_M / (R0_M + ALT_MAX_M)) ** 2
 SCALE_HEIGHT_ABOVE_TOP_M = R_STAR * _T_TOP_K / (_M_TOP * _G_TOP)
 
 
-def _sutherland(t):
+def viscosity_pa_s(temperature_k: float) -> float:
+    """Dynamic viscosity [Pa s] at a kinetic temperature: Sutherland's law, eq 51 of [1]."""
+    t = temperature_k
     return SUTHERLAND_BETA * t * math.sqrt(t) / (t + SUTHERLAND_S_K)
 
 
@@ -148,7 +150,7 @@ def _lower(alt_m):
         t = t_m * _molar_mass_ratio(alt_m)            # eq 22: kinetic from molecular-scale T
     else:
         t = t_m
-    return t, p, rho, sound, _sutherland(t)
+    return t, p, rho, sound
 
 
 def _molar_mass_ratio(alt_m):
@@ -171,7 +173,7 @@ def _upper(alt_m):
     p = math.exp(lp0 + f * (_UPPER_LN_P[i + 1] - lp0))
     m0 = _UPPER_M[i]
     m = m0 + f * (_UPPER_M[i + 1] - m0)
-    return t, p, p * m / (R_STAR * t), math.sqrt(_GAMMA_R * t / m), _sutherland(t)
+    return t, p, p * m / (R_STAR * t), math.sqrt(_GAMMA_R * t / m)
 
 
 def _outside(alt_m):
@@ -179,7 +181,7 @@ def _outside(alt_m):
         decay = math.exp(-(alt_m - ALT_MAX_M) / SCALE_HEIGHT_ABOVE_TOP_M)
         p = math.exp(_LN_P_TOP) * decay
         return (_T_TOP_K, p, p * _M_TOP / (R_STAR * _T_TOP_K),
-                math.sqrt(_GAMMA_R * _T_TOP_K / _M_TOP), _sutherland(_T_TOP_K))
+                math.sqrt(_GAMMA_R * _T_TOP_K / _M_TOP))
     if math.isnan(alt_m) or math.isinf(alt_m):
         raise ValueError(f'alt_m must be finite, got {alt_m!r}')
     raise ValueError(f'alt_m={alt_m!r} is below the standard atmosphere floor of {ALT_MIN_M} m')
@@ -189,7 +191,8 @@ def atmosphere(alt_m: float) -> tuple[float, float, float, float, float]:
     """(temperature_k, pressure_pa, density_kg_m3, speed_of_sound_m_s, viscosity_pa_s) at altitude.
 
     US Standard Atmosphere 1976 (thesis section 2.5.1 with ERRATA 2-4; equations of [1] cited in
-    the module docstring). Plain floats and ``math`` only: this is the 6-DOF hot path.
+    the module docstring). Plain floats and ``math`` only; the 6-DOF hot path calls
+    :func:`air_state`, the same without the viscosity.
 
     Parameters
     ----------
@@ -208,6 +211,14 @@ def atmosphere(alt_m: float) -> tuple[float, float, float, float, float]:
     ValueError
         If ``alt_m`` is NaN, infinite or below -5000 m.
     """
+    t, p, rho, a = air_state(alt_m)
+    return t, p, rho, a, viscosity_pa_s(t)
+
+
+def air_state(alt_m: float) -> tuple[float, float, float, float]:
+    """(temperature_k, pressure_pa, density_kg_m3, speed_of_sound_m_s) at altitude: what the
+    6-DOF derivative reads (:func:`atmosphere` without the viscosity, which no force uses; the
+    environment sample derives it from the temperature when asked). Same model and errors."""
     if ALT_MIN_M <= alt_m <= ALT_LOWER_TOP_M:
         return _lower(alt_m)
     if ALT_LOWER_TOP_M < alt_m <= ALT_MAX_M:

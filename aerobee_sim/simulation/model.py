@@ -20,7 +20,7 @@ from aerobee_sim.dynamics.attitude import ATTITUDE_FORMULATIONS
 from aerobee_sim.dynamics.forces import ForceModel
 from aerobee_sim.dynamics.rigid_body import RigidBody6DOF
 from aerobee_sim.earth import EARTH_MODELS
-from aerobee_sim.environment.atmosphere import atmosphere
+from aerobee_sim.environment.atmosphere import air_state
 from aerobee_sim.environment.geodesy import LaunchSite as GeodeticSite
 from aerobee_sim.environment.sample import Environment
 from aerobee_sim.environment.turbulence import DrydenField, TurbulentWind
@@ -100,8 +100,8 @@ class FlightModel:
                                  math.radians(launch.longitude_deg), launch.height_m)
         self.earth = EARTH_MODELS[scenario.earth](self.site)
         pert = scenario.perturbations
-        self.atmosphere = (atmosphere if pert.density_scale == 1.0
-                           else _scaled_density(atmosphere, pert.density_scale))
+        self.atmosphere = (air_state if pert.density_scale == 1.0
+                           else _scaled_density(air_state, pert.density_scale))
         self.environment = Environment(_wind_model(scenario.wind, self.earth, launch.height_m),
                                        self.atmosphere)
         self.motors, self.mass = stack_models(self.stages)
@@ -217,8 +217,8 @@ class FlightModel:
 def _scaled_density(atmosphere_fn, scale: float):
     """The atmosphere with its density multiplied by ``scale`` (a dispersion input)."""
     def scaled(height_m):
-        temperature, pressure, density, a_sound, mu = atmosphere_fn(height_m)
-        return temperature, pressure, density * scale, a_sound, mu
+        temperature, pressure, density, a_sound = atmosphere_fn(height_m)
+        return temperature, pressure, density * scale, a_sound
     return scaled
 
 

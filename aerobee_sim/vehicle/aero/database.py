@@ -343,12 +343,13 @@ class AeroDatabase:
 
     # ------------------------------------------------------------------ pickling
     _LOOKUP_ATTRS = ('_mach_list', '_alpha_list', '_phi_list', '_n_mach', '_n_alpha', '_n_phi',
-                     '_nodes_on', '_nodes_off', '_n_interp', '_zero_tail')
+                     '_stacked_on', '_stacked_off', '_cells_on', '_cells_off', '_n_interp',
+                     '_zero_tail')
 
     def __reduce__(self):
         # A database read from a file travels as its path and SHA-256: a worker loads it once
         # per process (and refuses a file that changed meanwhile). Others travel as their
-        # arrays, never as the nested node tables (~20x the arrays' size).
+        # arrays, never as the cell tables built from them.
         file = self.__dict__.get('_file')
         if file is not None:
             return (_load_cached, file)
@@ -378,14 +379,26 @@ class AeroDatabase:
             n -= 1
         self._n_interp = n
         self._zero_tail = [0.0] * (_N_COLUMNS - n)
-        # Grid node (i, j, k) -> tuple of the interpolated output values, nested lists.
-        self._nodes_on = self._node_table(_TABLE_COLUMNS_ON)
-        self._nodes_off = self._node_table(_TABLE_COLUMNS_OFF)
+        # Grid cell (i, j, k) -> per interpolated column the 8 corner values, in the order the
+        # look-up weighs them; built on a cell's first visit (a flight visits a few thousand of
+        # the tens of thousands), so the look-up reads one prepared tuple per column.
+        self._stacked_on = self._stacked(_TABLE_COLUMNS_ON)
+        self._stacked_off = self._stacked(_TABLE_COLUMNS_OFF)
+        shape = (self._n_mach - 1, self._n_alpha - 1, self._n_phi - 1)
+        self._cells_on = [[[None] * shape[2] for _ in range(shape[1])] for _ in range(shape[0])]
+        self._cells_off = [[[None] * shape[2] for _ in range(shape[1])] for _ in range(shape[0])]
 
-    def _node_table(self, columns):
-        stacked = np.stack([self._coefficients[c] for c in columns[:self._n_interp]], axis=-1)
-        return [[[tuple(stacked[i, j, k].tolist()) for k in range(stacked.shape[2])]
-                 for j in range(stacked.shape[1])] for i in range(stacked.shape[0])]
+    def _stacked(self, columns) -> np.ndarray:
+        return np.stack([self._coefficients[c] for c in columns[:self._n_interp]], axis=-1)
+
+    def _cell(self, power_on: bool, i: int, j: int, k: int) -> tuple:
+        """The corners of cell (i, j, k): per column (c000, c001, c010, c011, c100, ..., c111),
+        digit order (Mach, alpha', phi'), stored for the next visit."""
+        stacked = self._stacked_on if power_on else self._stacked_off
+        corners = stacked[i:i + 2, j:j + 2, k:k + 2].reshape(8, self._n_interp)
+        cell = tuple(map(tuple, corners.T.tolist()))
+        (self._cells_on if power_on else self._cells_off)[i][j][k] = cell
+        return cell
 
     def lookup(self, mach: float, alpha_rad: float, phi_rad: float,
                power_on: bool) -> AeroCoefficients:
@@ -435,14 +448,9 @@ class AeroDatabase:
         j, ta = _bracket(self._alpha_list, alpha_rad)
         k, tp = _bracket(self._phi_list, p)
 
-        nodes = self._nodes_on if power_on else self._nodes_off
-        plane0 = nodes[i]
-        plane1 = nodes[i + 1]
-        r00, r01, r10, r11 = plane0[j], plane0[j + 1], plane1[j], plane1[j + 1]
-        c000, c001 = r00[k], r00[k + 1]
-        c010, c011 = r01[k], r01[k + 1]
-        c100, c101 = r10[k], r10[k + 1]
-        c110, c111 = r11[k], r11[k + 1]
+        cell = (self._cells_on if power_on else self._cells_off)[i][j][k]
+        if cell is None:
+            cell = self._cell(power_on, i, j, k)
         um, ua, up = 1.0 - tm, 1.0 - ta, 1.0 - tp
         w00 = um * ua
         w01 = um * ta
@@ -454,8 +462,7 @@ class AeroDatabase:
         w110, w111 = w11 * up, w11 * tp
         values = [w000 * a + w001 * b + w010 * c + w011 * d
                   + w100 * e + w101 * f + w110 * g + w111 * h
-                  for a, b, c, d, e, f, g, h
-                  in zip(c000, c001, c010, c011, c100, c101, c110, c111)]
+                  for a, b, c, d, e, f, g, h in cell]
         values += self._zero_tail
         if mirrored:
             for n in _ODD_INDICES:
