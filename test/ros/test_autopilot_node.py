@@ -254,6 +254,7 @@ def test_closed_loop_over_dds_agrees_with_the_headless_loop_and_meets_the_spec(
     assert abs(h['x_sp'][-1, 3]) < 0.02 * abs(TARGET)
 
 
+@pytest.mark.slow      # a lock-step flight over DDS; the 3.10 CI run leaves it out
 def test_uncontrolled_vehicle_over_dds_does_not_follow_the_rate_step(harness, real_factory,
                                                                     designed):
     """The same lock-step loop with the autopilot never engaged (zero panels): the airframe
@@ -361,6 +362,7 @@ def _agreement(h, headless, t_end):
             np.abs(h['panels'][i_d] - np.asarray(headless['panels_rad'])[i_h]).max())
 
 
+@pytest.mark.slow      # a lock-step flight over DDS; the 3.10 CI run leaves it out
 def test_gust_over_dds_meets_the_rejection_spec_and_agrees_with_the_headless_loop(
         harness, real_factory, gust_designed):
     from geometry_msgs.msg import Vector3Stamped
