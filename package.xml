@@ -25,8 +25,17 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- rosdep keys of the pip kind (rosdistro rosdep/python.yaml): recorder_node's bag writer -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- the dispersion command's progress bar -->
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- No rosdep key exists for dask, distributed (dispersion) or python-control (autopilot_node's
+       design): README "In a ROS 2 Jazzy workspace" installs them with pip. -->
 
   <test_depend>python3-pytest</test_depend>
+  <!-- the tests' independent bag reader (pulls in mcap) -->
+  <test_depend>mcap-ros2-support</test_depend>
+  <test_depend>python3-pandas</test_depend>
 
   <export>
     <build_type>ament_python</build_type>
