@@ -217,7 +217,11 @@ class RecorderNode(Node):
         self.publishers_matched: dict[str, int] = {}
         #: spec name -> fully qualified name (namespace and remapping applied), as in the bag.
         self.bag_names: dict[str, str] = {}
-        best_effort = p['stream_reliability'] == 'best_effort'
+        self._stream_reliability = p['stream_reliability']
+        self._queue_depth = p['queue_depth']
+        #: spec names whose reliable reader met a best-effort writer ('auto': subscribed again).
+        self.best_effort_streams: set[str] = set()
+        self._to_resubscribe: set[str] = set()
         for spec in topics.PUBLISHED:
             try:
                 msg_type = spec.msg_type()
@@ -225,19 +229,8 @@ class RecorderNode(Node):
                 self.get_logger().info(f'not recording {spec.name}: {spec.type_name} is not installed')
                 continue
             self._streams[spec.name] = StreamState()
-            depth = None if spec.qos == 'events' else p['queue_depth']
-            qos = aqos.subscriber_qos(spec.qos, depth, best_effort=best_effort and spec.qos == 'sensor')
-            if spec.qos == 'clock':
-                # sim_node offers /clock reliable: take it reliable (subscriber_qos gives a
-                # TimeSource's best effort), so a paced recording loses no tick of it either.
-                qos = aqos.subscriber_qos('sensor', depth)
-            sub = self.create_subscription(
-                msg_type, spec.name, self._make_callback(spec, msg_type), qos, raw=True,
-                event_callbacks=SubscriptionEventCallbacks(
-                    incompatible_qos=self._incompatible_qos_callback(spec.name),
-                    matched=self._matched_callback(spec.name)))
-            self._subs.append(sub)
-            self._sub_by_name[spec.name] = sub
+            sub = self._subscribe(spec, msg_type, spec.qos == 'sensor'
+                                  and self._stream_reliability == 'best_effort')
             self.bag_names[spec.name] = sub.topic_name
 
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -300,10 +293,11 @@ class RecorderNode(Node):
             description='Print a progress line (sim time, phase, altitude, speed, Mach, messages '
                         "recorded) to stdout every this many wall seconds; 0 = never.",
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)], **ro))
-        self.declare_parameter('stream_reliability', 'reliable', ParameterDescriptor(
-            description="Reliability asked for on the state streams: 'reliable' (matches "
-                        "sim_node's default, REP 2003; no loss in transport) or 'best_effort' "
-                        '(needed for a sim_node with reliable_streams:=false).', **ro))
+        self.declare_parameter('stream_reliability', 'auto', ParameterDescriptor(
+            description="Reliability asked for on the state streams and /clock: 'auto' (reliable, "
+                        'and best effort for a stream whose publisher offers best effort, as '
+                        "ros2 bag record adapts), 'reliable' (only; a best-effort publisher is "
+                        "then not recorded, with a warning) or 'best_effort'.", **ro))
         self.declare_parameter('executor', 'events', ParameterDescriptor(
             description="'events' (rclpy EventsExecutor, C++; the fast default) or 'single' "
                         '(SingleThreadedExecutor).', **ro))
@@ -324,8 +318,8 @@ class RecorderNode(Node):
         rate = p['expected_publish_rate_hz']
         if not (math.isfinite(rate) and rate >= 0.0):
             raise RecorderStartError(f'parameter expected_publish_rate_hz must be >= 0, got {rate}')
-        if p['stream_reliability'] not in ('reliable', 'best_effort'):
-            raise RecorderStartError("parameter stream_reliability must be 'reliable' or "
+        if p['stream_reliability'] not in ('auto', 'reliable', 'best_effort'):
+            raise RecorderStartError("parameter stream_reliability must be 'auto', 'reliable' or "
                                      f"'best_effort', got {p['stream_reliability']!r}")
         if p['executor'] not in ('events', 'single'):
             raise RecorderStartError("parameter executor must be 'events' or 'single', "
@@ -377,12 +371,54 @@ class RecorderNode(Node):
         profiles = [_bag_qos(info.qos_profile) for info in infos]
         return profiles or [_bag_qos(aqos.publisher_qos(spec.qos))]
 
+    def _subscribe(self, spec, msg_type, best_effort: bool):
+        """The subscription of one stream, reliable or best effort."""
+        depth = None if spec.qos == 'events' else self._queue_depth
+        qos = aqos.subscriber_qos(spec.qos, depth, best_effort=best_effort)
+        if spec.qos == 'clock':
+            # sim_node offers /clock reliable: take it reliable (subscriber_qos gives a
+            # TimeSource's best effort), so a paced recording loses no tick of it either.
+            qos = aqos.subscriber_qos('sensor', depth, best_effort=best_effort)
+        sub = self.create_subscription(
+            msg_type, spec.name, self._make_callback(spec, msg_type), qos, raw=True,
+            event_callbacks=SubscriptionEventCallbacks(
+                incompatible_qos=self._incompatible_qos_callback(spec.name),
+                matched=self._matched_callback(spec.name)))
+        self._subs.append(sub)
+        self._sub_by_name[spec.name] = sub
+        return sub
+
+    def _subscription_reliability(self, name: str) -> str:
+        best_effort = name in self.best_effort_streams or (
+            self._stream_reliability == 'best_effort' and topics.BY_NAME[name].qos == 'sensor')
+        return 'best_effort' if best_effort else 'reliable'
+
+    def _resubscribe_best_effort(self) -> None:
+        """'auto': the streams whose reliable reader met a best-effort writer, subscribed again
+        best effort (outside the event callback: a subscription is not destroyed in its own)."""
+        for name in sorted(self._to_resubscribe):
+            spec = topics.BY_NAME[name]
+            old = self._sub_by_name[name]
+            self._subs.remove(old)
+            self.destroy_subscription(old)
+            self._subscribe(spec, spec.msg_type(), best_effort=True)
+            self.best_effort_streams.add(name)
+            self.get_logger().info(f'{self.bag_names[name]}: the publisher offers best effort; '
+                                   'subscribed again best effort (stream_reliability auto)')
+        self._to_resubscribe.clear()
+
     def _incompatible_qos_callback(self, name: str) -> Callable[[Any], None]:
         def callback(_status: Any) -> None:
+            spec = topics.BY_NAME[name]
+            if (self._stream_reliability == 'auto' and spec.qos in ('sensor', 'clock')
+                    and name not in self.best_effort_streams):
+                self._to_resubscribe.add(name)
+                return
             self.get_logger().warning(
                 f'{self.bag_names.get(name, name)}: a publisher offers a QoS this subscription '
                 'cannot match (best effort?); nothing of it is recorded. Start the recorder with '
-                '-p stream_reliability:=best_effort for a sim_node with reliable_streams:=false',
+                '-p stream_reliability:=auto (or best_effort) for a sim_node with '
+                'reliable_streams:=false',
                 throttle_duration_sec=10.0)
         return callback
 
@@ -536,6 +572,8 @@ class RecorderNode(Node):
         return True
 
     def _check_drained(self) -> None:
+        if self._to_resubscribe and not self.finalized:
+            self._resubscribe_best_effort()
         if self.finalized or self._impact_deadline is None:
             return
         if self._all_received() or time.monotonic() >= self._impact_deadline:
@@ -638,6 +676,7 @@ class RecorderNode(Node):
                 'first_stamp_s': None if state.first_stamp_ns is None else state.first_stamp_ns / NS_PER_S,
                 'last_stamp_s': None if state.last_stamp_ns is None else state.last_stamp_ns / NS_PER_S,
                 'decode_errors': self._decode_errors.get(name, 0),
+                'subscription_reliability': self._subscription_reliability(name),
             }
         return report
 

@@ -234,11 +234,15 @@ def test_recorder_diagnostics_received_dropped_per_topic_and_bytes_written(tmp_p
     assert last['run_dir'] == str(run_dir)
 
 
-def test_recorder_best_effort_streams_recorded_with_best_effort_qos(tmp_path, ros_context):
+@pytest.mark.parametrize('reliability', ['best_effort', 'auto'])
+def test_recorder_best_effort_streams_recorded_with_best_effort_qos(tmp_path, ros_context,
+                                                                   reliability):
     """sim_node with reliable_streams:=false (best effort) and the recorder asking for best
-    effort: recorded, and the bag says best effort (the rosbags reader this time)."""
+    effort, or by default ('auto') finding that its reliable readers cannot match and
+    subscribing again best effort: recorded, and the bag says best effort (the rosbags reader
+    this time)."""
     run_dir, summary, published = _record_flight(
-        tmp_path, ros_context, 1.0, recorder_args=('-p', 'stream_reliability:=best_effort'),
+        tmp_path, ros_context, 1.0, recorder_args=('-p', f'stream_reliability:={reliability}'),
         extra_params=[('reliable_streams', False)], w0_m_s=G_M_S2, u0_m_s=1.0)
     with Reader(run_dir / 'bag') as reader:
         offered = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
@@ -253,6 +257,38 @@ def test_recorder_best_effort_streams_recorded_with_best_effort_qos(tmp_path, ro
         in_bag = sum(1 for c, _t, _raw in reader.messages()
                      if c.topic == '/odom')
     assert in_bag == recorded
+    # every state stream is recorded, none only partly matched
+    for name in ('imu', 'air/mach', 'navsat/fix'):
+        assert summary['topics'][name]['recorded'] >= 0.9 * published[name], name
+        assert summary['topics'][name]['subscription_reliability'] == 'best_effort'
+    assert summary['topics']['events']['subscription_reliability'] == 'reliable'
+
+
+def test_reliable_only_recorder_records_nothing_of_a_best_effort_sim_and_says_why(tmp_path,
+                                                                                ros_context):
+    """stream_reliability:=reliable keeps the strict choice: a best-effort sim_node's streams do
+    not match, nothing of them is recorded, and the log names the parameter."""
+    from test_recorder_support import fly
+    recorder = start_recorder(tmp_path, '-p', 'stream_reliability:=reliable',
+                              '-p', 'impact_grace_s:=1.0')
+    try:
+        wait_for_line(recorder, 'recording to')
+        node = make_sim_node(ros_context, 1.0, extra_params=[('reliable_streams', False)],
+                             w0_m_s=G_M_S2 / 2, u0_m_s=1.0)
+        try:
+            fly(ros_context, node, until=lambda: recorder.poll() is not None)
+        finally:
+            node.destroy_node()
+        status, _out, err = _finish(recorder)
+    finally:
+        if recorder.poll() is None:
+            recorder.kill()
+            recorder.wait()
+    assert status == 0, err[-2000:]
+    assert 'stream_reliability:=auto' in err
+    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    assert summary['topics']['odom']['received'] == 0
+    assert summary['topics']['events']['received'] > 0      # events stay reliable: matched
 
 
 BUSY_LOOP = ('import time\n'
