@@ -55,7 +55,11 @@ def _bag_counts(bag_dir: Path) -> dict[str, tuple[str, int]]:
 
 
 def _record_flight(tmp_path: Path, ros_context, rtf: float, namespace: str | None = None,
-                   recorder_args=(), also=(), **sim_kwargs):
+                   recorder_args=(), also=(), wait_for=RECORDED_STREAMS, stderr=None,
+                   **sim_kwargs):
+    """Record a BallisticSim flight: (run_dir, summary, sim_node's published counts). The first
+    tick waits for the recorder's match of each of ``wait_for``; ``stderr``, a list, receives the
+    recorder's log."""
     ns_args = () if namespace is None else ('-r', f'__ns:={namespace}')
     recorder = start_recorder(tmp_path, '-p', 'impact_grace_s:=5.0', *recorder_args, *ns_args)
     try:
@@ -64,7 +68,7 @@ def _record_flight(tmp_path: Path, ros_context, rtf: float, namespace: str | Non
         try:
             # Both ends matched before the first tick: otherwise the first samples may go
             # before the recorder's reader knows their writer (a CI run lost one, probably so).
-            wait_recorder_matched(recorder, [fq(n, namespace or '') for n in RECORDED_STREAMS])
+            logged = wait_recorder_matched(recorder, [fq(n, namespace or '') for n in wait_for])
             fly(ros_context, node, until=lambda: recorder.poll() is not None, also=also)
             published = dict(node.published)
         finally:
@@ -75,6 +79,8 @@ def _record_flight(tmp_path: Path, ros_context, rtf: float, namespace: str | Non
             recorder.kill()
             recorder.wait()
     assert status == 0, err[-2000:]
+    if stderr is not None:
+        stderr.append(''.join(logged) + err)
     run_dir = tmp_path / 'run'
     summary = json.loads((run_dir / 'summary.json').read_text())
     return run_dir, summary, published
@@ -268,25 +274,12 @@ def test_reliable_only_recorder_records_nothing_of_a_best_effort_sim_and_says_wh
                                                                                 ros_context):
     """stream_reliability:=reliable keeps the strict choice: a best-effort sim_node's streams do
     not match, nothing of them is recorded, and the log names the parameter."""
-    from test_recorder_support import fly
-    recorder = start_recorder(tmp_path, '-p', 'stream_reliability:=reliable',
-                              '-p', 'impact_grace_s:=1.0')
-    try:
-        wait_for_line(recorder, 'recording to')
-        node = make_sim_node(ros_context, 1.0, extra_params=[('reliable_streams', False)],
-                             w0_m_s=G_M_S2 / 2, u0_m_s=1.0)
-        try:
-            fly(ros_context, node, until=lambda: recorder.poll() is not None)
-        finally:
-            node.destroy_node()
-        status, _out, err = _finish(recorder)
-    finally:
-        if recorder.poll() is None:
-            recorder.kill()
-            recorder.wait()
-    assert status == 0, err[-2000:]
-    assert 'stream_reliability:=auto' in err
-    summary = json.loads((tmp_path / 'run' / 'summary.json').read_text())
+    log = []
+    _run_dir, summary, _published = _record_flight(
+        tmp_path, ros_context, 1.0, wait_for=('events',), stderr=log,
+        recorder_args=('-p', 'stream_reliability:=reliable', '-p', 'impact_grace_s:=1.0'),
+        extra_params=[('reliable_streams', False)], w0_m_s=G_M_S2 / 2, u0_m_s=1.0)
+    assert 'stream_reliability:=auto' in log[0]
     assert summary['topics']['odom']['received'] == 0
     assert summary['topics']['events']['received'] > 0      # events stay reliable: matched
 
