@@ -100,8 +100,9 @@ SPECS: tuple[ParamSpec, ...] = (
               change=Change.READ_ONLY),
     ParamSpec('wait_for_subscribers', 'integer', 0,
               'Hold the simulation at t = 0, publishing nothing, until this many subscriptions '
-              'are matched on odom (e.g. 1 for a recorder, so the first samples are not lost '
-              'to DDS discovery); 0 = start at once',
+              'are seen on odom (e.g. 1 for a recorder); 0 = start at once. This is the '
+              "writer's side of DDS discovery only: a reader may match a moment later "
+              "(docs/recorder.md), which a pacing recorder's first acknowledgement covers",
               value_range=(0, 1000), change=Change.READ_ONLY),
     ParamSpec('pace_subscribers', 'integer', 0,
               "Flow control (aerobee_sim.ros.pacing): hold until this many pacers (e.g. "
