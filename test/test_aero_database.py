@@ -209,8 +209,10 @@ def test_database_pickles_small_and_looks_up_the_same_after(tmp_path):
     assert len(blob) < 2000                  # a file's database travels as path + hash
     in_memory = make_db()
     arrays = sum(in_memory.coefficient(k).nbytes for k in COEFFICIENT_KEYS)
+    for mach in (0.3, 1.1, 2.5, 4.0):            # cells built by look-ups do not travel either
+        in_memory.lookup(mach, 0.2, 0.3, True)
     blob_mem = pickle.dumps(in_memory)
-    assert len(blob_mem) < 1.5 * arrays + 5000   # the arrays, not the expanded node tables
+    assert len(blob_mem) < 1.5 * arrays + 5000   # the arrays, not the look-up's tables
     args_list = ((0.5, 0.1, 0.2, True), (3.2, 1.0, 0.7, False), (11.0, 3.0, 2.0, True))
     for original, back in ((db, pickle.loads(blob)), (in_memory, pickle.loads(blob_mem))):
         for args in args_list:

@@ -66,8 +66,11 @@ from aerobee_sim.ros.startup import init_or_refuse, type_hint
 __all__ = ['RecorderNode', 'RecorderStartError', 'make_run_dir', 'main']
 
 #: Wall time [s] a pacing recorder waits, after its odom reader matched, for its other readers to
-#: match the writers the graph shows before it lets sim_node start without them.
+#: match before it lets sim_node start without them.
 _MATCH_WAIT_S = 5.0
+#: Streams sim_node publishes only when asked (publish_clock, publish_tf): the pacing gate
+#: waits for their readers only if the graph shows a writer.
+_OPTIONAL_STREAMS = frozenset({topics.CLOCK_TOPIC, topics.TF_TOPIC})
 
 _ROS_TYPE_KIND = {'BOOL': 'bool', 'DOUBLE': 'double', 'INTEGER': 'integer', 'STRING': 'string',
                   'DOUBLE_ARRAY': 'double_array'}
@@ -211,6 +214,7 @@ class RecorderNode(Node):
             self._ack_stamp = self._msg_ack.stamp          # 0: nothing processed yet
         self._subs = []
         self._sub_by_name: dict[str, Any] = {}
+        self._sub_token: dict[str, object] = {}
         self._pacing_ready = False
         self._odom_matched_at: float | None = None
         #: spec name -> publishers this subscription is matched with now (DDS matched status).
@@ -294,10 +298,11 @@ class RecorderNode(Node):
                         "recorded) to stdout every this many wall seconds; 0 = never.",
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)], **ro))
         self.declare_parameter('stream_reliability', 'auto', ParameterDescriptor(
-            description="Reliability asked for on the state streams and /clock: 'auto' (reliable, "
-                        'and best effort for a stream whose publisher offers best effort, as '
-                        "ros2 bag record adapts), 'reliable' (only; a best-effort publisher is "
-                        "then not recorded, with a warning) or 'best_effort'.", **ro))
+            description="Reliability asked for: 'auto' (reliable, and best effort for a state "
+                        'stream or /clock whose only publisher offers best effort, as ros2 bag '
+                        "record adapts), 'reliable' (only; a best-effort publisher is then not "
+                        "recorded, with a warning) or 'best_effort' (the state streams; /clock "
+                        'stays reliable).', **ro))
         self.declare_parameter('executor', 'events', ParameterDescriptor(
             description="'events' (rclpy EventsExecutor, C++; the fast default) or 'single' "
                         '(SingleThreadedExecutor).', **ro))
@@ -379,11 +384,13 @@ class RecorderNode(Node):
             # sim_node offers /clock reliable: take it reliable (subscriber_qos gives a
             # TimeSource's best effort), so a paced recording loses no tick of it either.
             qos = aqos.subscriber_qos('sensor', depth, best_effort=best_effort)
+        # A token per subscription: an event still queued for a destroyed one is ignored.
+        token = self._sub_token[spec.name] = object()
         sub = self.create_subscription(
             msg_type, spec.name, self._make_callback(spec, msg_type), qos, raw=True,
             event_callbacks=SubscriptionEventCallbacks(
-                incompatible_qos=self._incompatible_qos_callback(spec.name),
-                matched=self._matched_callback(spec.name)))
+                incompatible_qos=self._incompatible_qos_callback(spec.name, token),
+                matched=self._matched_callback(spec.name, token)))
         self._subs.append(sub)
         self._sub_by_name[spec.name] = sub
         return sub
@@ -401,18 +408,30 @@ class RecorderNode(Node):
             old = self._sub_by_name[name]
             self._subs.remove(old)
             self.destroy_subscription(old)
+            self.publishers_matched.pop(name, None)
             self._subscribe(spec, spec.msg_type(), best_effort=True)
             self.best_effort_streams.add(name)
             self.get_logger().info(f'{self.bag_names[name]}: the publisher offers best effort; '
                                    'subscribed again best effort (stream_reliability auto)')
         self._to_resubscribe.clear()
 
-    def _incompatible_qos_callback(self, name: str) -> Callable[[Any], None]:
+    def _incompatible_qos_callback(self, name: str, token: object) -> Callable[[Any], None]:
         def callback(_status: Any) -> None:
+            if self._sub_token.get(name) is not token:
+                return
             spec = topics.BY_NAME[name]
             if (self._stream_reliability == 'auto' and spec.qos in ('sensor', 'clock')
                     and name not in self.best_effort_streams):
-                self._to_resubscribe.add(name)
+                if (self.publishers_matched.get(name, 0) == 0
+                        and self._streams[name].received == 0):
+                    self._to_resubscribe.add(name)
+                    return
+                # A reliable writer is being recorded: a second, best-effort one is not worth
+                # re-subscribing the stream (and losing what is in flight) for.
+                self.get_logger().warning(
+                    f'{self.bag_names.get(name, name)}: a best-effort publisher appeared beside '
+                    'the reliable one this stream records; it is not recorded',
+                    throttle_duration_sec=10.0)
                 return
             self.get_logger().warning(
                 f'{self.bag_names.get(name, name)}: a publisher offers a QoS this subscription '
@@ -422,10 +441,12 @@ class RecorderNode(Node):
                 throttle_duration_sec=10.0)
         return callback
 
-    def _matched_callback(self, name: str) -> Callable[[Any], None]:
+    def _matched_callback(self, name: str, token: object) -> Callable[[Any], None]:
         # The reader's own match, not the graph's: a volatile reliable reader takes a writer's
         # samples only from its match on, so a publisher that waits for this line loses none.
         def callback(status: Any) -> None:
+            if self._sub_token.get(name) is not token:
+                return
             first = name not in self.publishers_matched and status.current_count > 0
             self.publishers_matched[name] = status.current_count
             if first:
@@ -474,8 +495,10 @@ class RecorderNode(Node):
             self._send_ack()
 
     def _readers_matched(self) -> bool:
-        """Whether every reader has matched each writer the graph shows on its topic, and odom
-        has one: the reader's side of discovery done, so no first sample can be missed."""
+        """Whether the readers have matched their writers: each stream sim_node always
+        publishes has a match, and every reader as many as the graph shows on its topic (the
+        graph may not show a writer yet: endpoints are discovered one by one). The reader's side
+        of discovery done, so no first sample can be missed."""
         if self._pacing_ready:
             return True
         if self.publishers_matched.get(topics.ODOM_TOPIC, 0) < 1:
@@ -484,7 +507,8 @@ class RecorderNode(Node):
         if self._odom_matched_at is None:
             self._odom_matched_at = now
         unmatched = [self.bag_names[name] for name, sub in self._sub_by_name.items()
-                     if self.publishers_matched.get(name, 0) < sub.get_publisher_count()]
+                     if self.publishers_matched.get(name, 0)
+                     < max(sub.get_publisher_count(), 0 if name in _OPTIONAL_STREAMS else 1)]
         if unmatched and now - self._odom_matched_at < _MATCH_WAIT_S:
             return False
         if unmatched:

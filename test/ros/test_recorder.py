@@ -436,10 +436,11 @@ def test_recorder_invalid_or_unknown_parameter_refused_naming_it(tmp_path, bad, 
 
 def test_paced_recorder_first_ack_waits_for_its_readers_match(tmp_path, ros_context):
     """A pacing recorder does not announce itself (its first ``pace`` acknowledgement is what
-    lets a paced sim_node start) before its odom reader has matched a writer: with no publisher
-    nothing comes in 1.5 s; an odom publisher appears and the acknowledgement follows."""
+    lets a paced sim_node start) before its readers have matched: nothing in 1.5 s with no
+    publisher, nothing in 1.5 s more with odom's writer alone (the other streams' writers not
+    discovered yet), and the acknowledgement once every stream sim_node always publishes has
+    a writer, before the recorder's 5 s fallback."""
     import rclpy
-    from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Header
 
@@ -463,11 +464,21 @@ def test_paced_recorder_first_ack_waits_for_its_readers_match(tmp_path, ros_cont
             executor.spin_once(timeout_sec=0.05)
         spin_for(1.5)                                         # three heartbeats' time
         assert acks == []
-        node.create_publisher(Odometry, topics.ODOM_TOPIC, qos.publisher_qos('sensor'))
+        specs = {spec.name: spec for spec in topics.PUBLISHED}
+        odom = specs.pop(topics.ODOM_TOPIC)
+        node.create_publisher(odom.msg_type(), odom.name, qos.publisher_qos(odom.qos))
+        spin_for(1.5)
+        assert acks == []
+        t_rest = time.monotonic()
+        for spec in specs.values():
+            if spec.name not in (topics.CLOCK_TOPIC, topics.TF_TOPIC):
+                node.create_publisher(spec.msg_type(), spec.name, qos.publisher_qos(spec.qos))
         spin_for(10.0)
         assert acks and acks[0].stamp.sec == 0 and acks[0].stamp.nanosec == 0
+        assert time.monotonic() - t_rest < 3.0      # matched, not the 5 s fallback
     finally:
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
         recorder.send_signal(signal.SIGINT)
-        _finish(recorder)
+        _status, _out, err = _finish(recorder)
+    assert 'pacing without a match' not in err
