@@ -5,7 +5,8 @@
 
 Commit b9971d4 is the last core before the redesign. Its package is exported from git into a
 scratch directory and imported under another name, so both right-hand sides run in the same
-interpreter, alternately, on the same free-flight state (15 km, 600 m/s, small incidence);
+interpreter, alternately, on the same free-flight state (15 km, 600 m/s, small incidence, 10 s
+after ignition: the motor burning in both);
 alternating in one process cancels most of this shared machine's drift, which two separate runs
 do not. Prints the best of 30 rounds of 3000 evaluations for each, in microseconds, and the
 median and quartiles of the rounds' after / before ratios (a round's pair ran back to back).
@@ -76,6 +77,9 @@ def main() -> None:
         for name in ('body_0hz', 'body_1hz', 'nonrolling_1hz'):
             om = OldModel(old_load(old_root / 'config' / 'scenarios' / f'{name}.yaml'))
             if hasattr(om, 'eom'):                   # the core before the redesign
+                # Ignited at t = 0, as its run_flight did: at t = 10 s the motor burns in both
+                # (the comparison used to time this core coasting, without its thrust look-up).
+                om.inputs.t_ignition_s = 0.0
                 y = om.initial_state()
                 y[3], y[4], y[5], y[2] = 600.0, 8.0, -12.0, -15000.0
                 before = om.eom.rhs_free
