@@ -68,9 +68,6 @@ __all__ = ['RecorderNode', 'RecorderStartError', 'make_run_dir', 'main']
 #: Wall time [s] a pacing recorder waits, after its odom reader matched, for its other readers to
 #: match before it lets sim_node start without them.
 _MATCH_WAIT_S = 5.0
-#: Streams sim_node publishes only when asked (publish_clock, publish_tf): the pacing gate
-#: waits for their readers only if the graph shows a writer.
-_OPTIONAL_STREAMS = frozenset({topics.CLOCK_TOPIC, topics.TF_TOPIC})
 
 _ROS_TYPE_KIND = {'BOOL': 'bool', 'DOUBLE': 'double', 'INTEGER': 'integer', 'STRING': 'string',
                   'DOUBLE_ARRAY': 'double_array'}
@@ -508,7 +505,7 @@ class RecorderNode(Node):
             self._odom_matched_at = now
         unmatched = [self.bag_names[name] for name, sub in self._sub_by_name.items()
                      if self.publishers_matched.get(name, 0)
-                     < max(sub.get_publisher_count(), 0 if name in _OPTIONAL_STREAMS else 1)]
+                     < max(sub.get_publisher_count(), 0 if name in topics.OPTIONAL else 1)]
         if unmatched and now - self._odom_matched_at < _MATCH_WAIT_S:
             return False
         if unmatched:

@@ -199,6 +199,10 @@ SUBSCRIBED: tuple[TopicSpec, ...] = (
     TopicSpec(DISTURBANCE_TOPIC, 'geometry_msgs/msg/WrenchStamped', 'command', '', 'body', True,
               'Disturbance force [N] and torque [N m] at the CG in the body frame (header.frame_id '
               'must equal body_frame_id), held until replaced; a zero wrench clears it.'),
+    TopicSpec(WIND_TOPIC, 'geometry_msgs/msg/Vector3Stamped', 'command', 'm/s', 'world', True,
+              'A steady wind in the world frame (ENU, header.frame_id = world_frame_id), the '
+              "velocity of the air, added to the scenario's wind profile until replaced; a zero "
+              'vector clears it. |wind| <= max_wind_m_s.'),
     TopicSpec(FIN_COMMAND_TOPIC, 'sensor_msgs/msg/JointState', 'command', 'rad', '', True,
               'Deflections of the all-moving panels (position, one per panel in the fin set\'s '
               'order, name empty or the panel names), held until replaced; header.stamp = the '
