@@ -344,13 +344,17 @@ class Separation:
 @dataclass(frozen=True)
 class ControlSurfaces:
     """All-moving control surfaces (issue 12): the fin set ``fin_set`` of the stage's geometry,
-    each panel driven by an actuator with a first-order lag (``time_constant_s``, 0 for an
-    ideal one), a rate limit and a position limit, in radians of panel deflection."""
+    each panel driven by an actuator, a rate limit and a position limit, in radians of panel
+    deflection. The actuator is a first-order lag (``time_constant_s``, 0 for an ideal one) or,
+    with ``natural_frequency_rad_s`` > 0, a second-order servo
+    wn^2 / (s^2 + 2 zeta wn s + wn^2) (``damping_ratio`` zeta; ``time_constant_s`` is then 0)."""
 
     fin_set: str
     max_deflection_rad: float
     max_rate_rad_s: float
     time_constant_s: float
+    natural_frequency_rad_s: float = 0.0
+    damping_ratio: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -522,13 +526,28 @@ def _control(c: '_Reader', g: '_Reader') -> ControlSurfaces:
         raise c.error('fin_set', "'tail_fins': their cant is the table's roll forcing "
                                  '(cll_delta); make another fin set all-moving')
     a = c.sub('actuator')
+    first = a.has('time_constant_s')
+    second = a.has('natural_frequency_hz') or a.has('damping_ratio')
+    if first and second:
+        raise a.error('natural_frequency_hz', 'give time_constant_s (a first-order lag) or '
+                      'natural_frequency_hz and damping_ratio (a second-order servo), not both')
+    if not (first or second):
+        raise ConfigError(f'{a.missing("time_constant_s")} (a first-order lag; or give '
+                          'natural_frequency_hz and damping_ratio, a second-order servo)')
+    if second:
+        wn = 2.0 * math.pi * a.number('natural_frequency_hz', lo=0.0, lo_open=True, hi=1000.0)
+        zeta = a.number('damping_ratio', lo=0.0, lo_open=True, hi=10.0)
+        tau = 0.0
+    else:
+        wn = zeta = 0.0
+        tau = a.number('time_constant_s', lo=0.0, hi=1.0)
     return ControlSurfaces(
         fin_set=fin_set,
         max_deflection_rad=math.radians(a.number('max_deflection_deg', lo=0.0, lo_open=True,
                                                  hi=30.0)),
         max_rate_rad_s=math.radians(a.number('max_rate_deg_s', lo=0.0, lo_open=True,
                                              hi=5000.0)),
-        time_constant_s=a.number('time_constant_s', lo=0.0, hi=1.0))
+        time_constant_s=tau, natural_frequency_rad_s=wn, damping_ratio=zeta)
 
 
 # Keys read by the aerodynamic builder (vehicle/aero/builder.py), known here so that the

@@ -92,6 +92,31 @@ def test_pitch_rate_step_meets_the_specification_where_the_uncontrolled_vehicle_
 
 
 @pytest.mark.slow
+def test_pitch_rate_step_with_a_second_order_servo_meets_the_specification(controlled):
+    """The same design flow and closed loop with a 25 Hz, zeta 0.7 servo instead of the 20 ms lag
+    (its margins designed with it): the step still meets the specification."""
+    sc, _, _ = controlled
+    top = sc.vehicle.top
+    servo = dataclasses.replace(top.control, time_constant_s=0.0,
+                                natural_frequency_rad_s=2.0 * math.pi * 25.0, damping_ratio=0.7)
+    vehicle = dataclasses.replace(sc.vehicle, stages=sc.vehicle.stages[:-1]
+                                  + (dataclasses.replace(top, control=servo),))
+    sc2 = dataclasses.replace(sc, vehicle=vehicle)
+    model = FlightModel(sc2)
+    points = design_schedule(run_flight(sc2, record_dt_s=0.05), model)
+    assert all(p.phase_margin_deg >= 35.0 for p in points)
+    target = -0.02
+
+    def command(t):
+        return (target if t >= STEP_T_S else 0.0, 0.0)
+    run = fly(sc2, ScheduledAutopilot(points), command, t_end_s=STEP_T_S + 3.0,
+              t_start_s=STEP_T_S - 5.0).arrays()
+    rise, overshoot, settle = step_metrics(run['t_s'], run['q_rad_s'], STEP_T_S, target)
+    assert settle < 1.0 and overshoot < 0.10, (rise, overshoot, settle)
+    assert not run['saturated'].any()
+
+
+@pytest.mark.slow
 def test_gust_is_rejected_faster_than_by_the_airframe_alone(controlled):
     sc, _, points = controlled
 
@@ -141,3 +166,56 @@ def test_programme_windows_of_the_shipped_programme():
     assert ramps == [(26.0, 27.0), (29.0, 29.5)]
     assert holds == [(28.5, 29.0), (30.0, 30.5), (31.0, 31.5), (32.0, 32.5)]
     assert steps == [30.51, 31.51]
+
+
+def test_second_order_servo_against_its_closed_form_and_its_limits():
+    """wn^2 / (s^2 + 2 zeta wn s + wn^2) held over each period: at the sample instants the exact
+    zero-order hold equals the continuous step response
+    1 - exp(-zeta wn t) (cos wd t + zeta / sqrt(1 - zeta^2) sin wd t), wd = wn sqrt(1 - zeta^2),
+    with its overshoot exp(-pi zeta / sqrt(1 - zeta^2)) at t = pi / wd."""
+    wn, zeta, dt = 2.0 * math.pi * 25.0, 0.5, 0.001
+    act = Actuators(4, max_deflection_rad=0.3, max_rate_rad_s=100.0, time_constant_s=0.0,
+                    natural_frequency_rad_s=wn, damping_ratio=zeta)
+    wd = wn * math.sqrt(1.0 - zeta * zeta)
+    peak = 0.0
+    for k in range(1, 101):
+        pos = act.step([0.01] * 4, dt)
+        t = k * dt
+        exact = 0.01 * (1.0 - math.exp(-zeta * wn * t)
+                        * (math.cos(wd * t) + zeta / math.sqrt(1 - zeta * zeta) * math.sin(wd * t)))
+        assert pos[0] == pytest.approx(exact, rel=1e-9, abs=1e-15), k
+        peak = max(peak, pos[0])
+    assert not act.saturated
+    # the sampled peak is within one period of the continuous one, so within its curvature
+    overshoot = math.exp(-math.pi * zeta / math.sqrt(1 - zeta * zeta))
+    assert peak == pytest.approx(0.01 * (1.0 + overshoot), rel=2e-3)
+    assert act.position[0] == pytest.approx(0.01, rel=1e-3)     # settled after 0.1 s
+    # the rate limit: a large step moves at most max_rate * dt per period, and the servo's rate
+    # state never exceeds it
+    act = Actuators(2, max_deflection_rad=0.3, max_rate_rad_s=2.0, time_constant_s=0.0,
+                    natural_frequency_rad_s=wn, damping_ratio=zeta)
+    last = 0.0
+    for _ in range(50):
+        pos = act.step([0.25, -0.25], dt)
+        assert abs(pos[0] - last) <= 2.0 * dt * (1 + 1e-12)
+        assert np.all(np.abs(act.rate) <= 2.0 * (1 + 1e-12))
+        last = pos[0]
+    assert act.saturated
+    act.reset()
+    assert act.position.tolist() == [0.0, 0.0] and act.rate.tolist() == [0.0, 0.0]
+
+
+def test_second_order_servo_costs_the_phase_its_transfer_function_has_at_crossover(controlled):
+    """The loop's phase margin with the servo is the ideal loop's less (about) the servo's
+    phase lag at the crossover, atan2(2 zeta u, 1 - u^2), u = w / wn; a first-order lag of the
+    same phase at crossover costs the same (both to within the crossover's own shift)."""
+    _, _, points = controlled
+    wn, zeta = 2.0 * math.pi * 15.0, 0.6
+    for p in points[::3]:
+        a_a, b_a = augmented(p.open_loop)
+        _, pm0, wc0 = loop_margins(a_a, b_a, p.K)
+        _, pm, wc = loop_margins(a_a, b_a, p.K, actuator_wn_rad_s=wn, actuator_zeta=zeta)
+        u = wc0 / wn
+        lag = math.degrees(math.atan2(2 * zeta * u, 1 - u * u))
+        assert pm < pm0
+        assert pm0 - pm == pytest.approx(lag, rel=0.05), (p.mach, pm0, pm, lag)

@@ -208,3 +208,35 @@ def test_trim_at_a_demanded_normal_acceleration():
     a_z_f = (s * aux.loads.fy + c * aux.loads.fz) / aux.loads.mass_kg
     assert -a_z_f == pytest.approx(10.0, rel=1e-9)
     assert tp.delta_pitch_rad > 0.0 and tp.alpha_total_rad > 0.0
+
+
+def _vehicle_with_actuator(tmp_path, actuator_lines):
+    """The controlled vehicle with its actuator's dynamics lines replaced (a copy beside a link
+    to config/aero, so the file's relative paths still resolve)."""
+    (tmp_path / 'aero').symlink_to(config_dir() / 'aero')
+    (tmp_path / 'vehicle').mkdir()
+    text = CONTROLLED.read_text()
+    old = next(line for line in text.splitlines() if 'time_constant_s:' in line)
+    path = tmp_path / 'vehicle' / 'servo.yaml'
+    indent = old[:len(old) - len(old.lstrip())]
+    path.write_text(text.replace(old, '\n'.join(indent + line for line in actuator_lines)))
+    return path
+
+
+@pytest.mark.parametrize('lines, message', [
+    (['natural_frequency_hz: 25.0', 'damping_ratio: 0.7'], None),
+    (['time_constant_s: 0.02', 'natural_frequency_hz: 25.0', 'damping_ratio: 0.7'], 'not both'),
+    (['natural_frequency_hz: 25.0'], 'damping_ratio: missing'),
+    (['natural_frequency_hz: 0.0', 'damping_ratio: 0.7'], 'must be > 0'),
+    (['damping_ratio: 0.7'], 'natural_frequency_hz: missing'),
+    ([], 'time_constant_s: missing .*second-order servo'),
+])
+def test_actuator_is_a_first_order_lag_or_a_second_order_servo(tmp_path, lines, message):
+    path = _vehicle_with_actuator(tmp_path, lines)
+    if message is not None:
+        with pytest.raises(ConfigError, match=message):
+            load_vehicle(path)
+        return
+    c = load_vehicle(path).top.control
+    assert c.natural_frequency_rad_s == pytest.approx(2.0 * math.pi * 25.0)
+    assert c.damping_ratio == 0.7 and c.time_constant_s == 0.0

@@ -17,9 +17,12 @@ actuator input with the yaw loop closed, the first-order actuator lag included (
 **Schedule** (:class:`ScheduledAutopilot`): the design points' gains blended linearly between
 the two points nearest in (Mach, log10 qbar) (the ascent is not monotone in qbar alone).
 
-**Actuators** (:class:`Actuators`): per panel, the first-order lag of the vehicle file
-discretised exactly over the control period (zero-order hold: d_k+1 = c + (d_k - c) exp(-T/tau)),
-then the rate limit and the position limit.
+**Actuators** (:class:`Actuators`): per panel, the vehicle file's first-order lag or
+second-order servo discretised exactly over the control period (zero-order hold: for the lag
+d_k+1 = c + (d_k - c) exp(-T/tau); for the servo [d; d']_k+1 = Ad [d; d']_k + Bd c with
+[[Ad, Bd], [0, 1]] = expm([[A, B], [0, 0]] T), A = [[0, 1], [-wn^2, -2 zeta wn]],
+B = [0, wn^2]; Franklin, Powell and Workman, *Digital Control of Dynamic Systems*, 3rd ed.,
+sec. 4.3.3), then the rate limit and the position limit.
 """
 from __future__ import annotations
 
@@ -75,8 +78,11 @@ def augmented(sp):
     return a_a, b_a
 
 
-def design_point(lin, weights: Weights = Weights(), actuator_tau_s: float = 0.0) -> DesignPoint:
-    """LQR gain of the rate autopilot at one linear model of the controlled vehicle."""
+def design_point(lin, weights: Weights = Weights(), actuator_tau_s: float = 0.0,
+                 actuator_wn_rad_s: float = 0.0, actuator_zeta: float = 0.0) -> DesignPoint:
+    """LQR gain of the rate autopilot at one linear model of the controlled vehicle; the
+    margins with the actuator (a lag ``actuator_tau_s`` or a servo ``actuator_wn_rad_s``,
+    ``actuator_zeta``)."""
     import control
     sp = short_period(lin)
     a_a, b_a = augmented(sp)
@@ -85,7 +91,7 @@ def design_point(lin, weights: Weights = Weights(), actuator_tau_s: float = 0.0)
                 + [1.0 / weights.rate_integral_rad ** 2] * 2)
     r = np.diag([1.0 / weights.deflection_rad ** 2] * 2)
     k, _, poles = control.lqr(a_a, b_a, q, r)
-    gm, pm, wcp = loop_margins(a_a, b_a, k, actuator_tau_s)
+    gm, pm, wcp = loop_margins(a_a, b_a, k, actuator_tau_s, actuator_wn_rad_s, actuator_zeta)
     return DesignPoint(lin.t_s, lin.mach, lin.qbar_pa, np.asarray(k), np.asarray(poles),
                        gm, pm, wcp, sp)
 
@@ -93,18 +99,32 @@ def design_point(lin, weights: Weights = Weights(), actuator_tau_s: float = 0.0)
 MARGIN_OMEGA_RAD_S = np.logspace(-2, 3, 4000)
 
 
-def loop_margins(a_a, b_a, k, actuator_tau_s: float):
+def actuator_system(tau_s: float = 0.0, wn_rad_s: float = 0.0, zeta: float = 0.0):
+    """The two channels' actuator as a python-control state space: the lag 1 / (tau s + 1), or
+    the servo wn^2 / (s^2 + 2 zeta wn s + wn^2) when ``wn_rad_s`` > 0; None when ideal."""
+    import control
+    if wn_rad_s > 0.0:
+        one = control.tf([wn_rad_s ** 2], [1.0, 2.0 * zeta * wn_rad_s, wn_rad_s ** 2])
+    elif tau_s > 0.0:
+        one = control.tf([1.0], [tau_s, 1.0])
+    else:
+        return None
+    return control.append(control.ss(one), control.ss(one))
+
+
+def loop_margins(a_a, b_a, k, actuator_tau_s: float = 0.0, actuator_wn_rad_s: float = 0.0,
+                 actuator_zeta: float = 0.0):
     """(gain margin, phase margin [deg], crossover [rad/s]) of the pitch loop broken at the
-    actuator input, the yaw loop closed, with a first-order actuator lag: from python-control's
+    actuator input, the yaw loop closed, with the actuator (:func:`actuator_system`): from
+    python-control's
     frequency response of L = K P G_act on 0.01 to 1000 rad/s (``MARGIN_OMEGA_RAD_S``); the
     phase margin at the highest gain crossover, the gain margin at the phase crossings of -180
     deg (inf if the phase does not cross within the band: the lag and the rate loop tend to
     -180 deg only asymptotically, where ``control.margin`` finds spurious crossings)."""
     import control
     plant = control.ss(a_a, b_a, np.eye(a_a.shape[0]), np.zeros((a_a.shape[0], 2)))
-    if actuator_tau_s > 0.0:
-        act = control.ss(-np.eye(2) / actuator_tau_s, np.eye(2) / actuator_tau_s, np.eye(2),
-                         np.zeros((2, 2)))
+    act = actuator_system(actuator_tau_s, actuator_wn_rad_s, actuator_zeta)
+    if act is not None:
         plant = control.series(act, plant)
     loop = control.series(plant, control.ss([], [], [], k))          # L = K P G_act
     only_yaw = control.ss([], [], [], np.diag([0.0, 1.0]))
@@ -170,28 +190,65 @@ class ScheduledAutopilot:
 
 
 class Actuators:
-    """Per-panel servos: first-order lag (exact over the period), rate and position limits."""
+    """Per-panel servos: a first-order lag or a second-order servo (exact over the period),
+    rate and position limits."""
 
     def __init__(self, n_panels: int, max_deflection_rad: float, max_rate_rad_s: float,
-                 time_constant_s: float):
+                 time_constant_s: float, natural_frequency_rad_s: float = 0.0,
+                 damping_ratio: float = 0.0):
         self.position = np.zeros(n_panels)
+        self.rate = np.zeros(n_panels)      # the servo's deflection rate (second order only)
         self.max_deflection = max_deflection_rad
         self.max_rate = max_rate_rad_s
         self.tau = time_constant_s
+        self.wn = natural_frequency_rad_s
+        self.zeta = damping_ratio
+        self._zoh: dict[float, tuple[np.ndarray, np.ndarray]] = {}
         self.saturated = False     # a limit was active in the last step
 
     @classmethod
     def of(cls, control_surfaces, n_panels: int) -> 'Actuators':
         c = control_surfaces
-        return cls(n_panels, c.max_deflection_rad, c.max_rate_rad_s, c.time_constant_s)
+        return cls(n_panels, c.max_deflection_rad, c.max_rate_rad_s, c.time_constant_s,
+                   c.natural_frequency_rad_s, c.damping_ratio)
+
+    def reset(self) -> None:
+        """At rest at zero deflection."""
+        self.position[:] = 0.0
+        self.rate[:] = 0.0
+        self.saturated = False
+
+    def _servo_zoh(self, dt_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(Ad, Bd) of the second-order servo held over ``dt_s`` (module doc), once per period."""
+        if dt_s not in self._zoh:
+            from scipy.linalg import expm
+            wn, zeta = self.wn, self.zeta
+            m = np.zeros((3, 3))
+            m[0, 1] = 1.0
+            m[1, 0], m[1, 1], m[1, 2] = -wn * wn, -2.0 * zeta * wn, wn * wn
+            e = expm(m * dt_s)
+            self._zoh[dt_s] = (e[:2, :2], e[:2, 2])
+        return self._zoh[dt_s]
 
     def step(self, command_rad, dt_s: float) -> tuple[float, ...]:
         """Panel deflections after one control period with the commanded ones held."""
         cmd = np.asarray(command_rad, dtype=float)
-        lag = math.exp(-dt_s / self.tau) if self.tau > 0.0 else 0.0
-        target = cmd + (self.position - cmd) * lag
+        if self.wn > 0.0:
+            ad, bd = self._servo_zoh(dt_s)
+            target = ad[0, 0] * self.position + ad[0, 1] * self.rate + bd[0] * cmd
+            rate = ad[1, 0] * self.position + ad[1, 1] * self.rate + bd[1] * cmd
+        else:
+            lag = math.exp(-dt_s / self.tau) if self.tau > 0.0 else 0.0
+            target = cmd + (self.position - cmd) * lag
+            rate = None
         step = np.clip(target - self.position, -self.max_rate * dt_s, self.max_rate * dt_s)
         new = np.clip(self.position + step, -self.max_deflection, self.max_deflection)
-        self.saturated = bool(np.any(np.abs(new - target) > 1e-12))
+        limited = np.abs(new - target) > 1e-12
+        self.saturated = bool(np.any(limited))
+        if rate is not None:
+            # A limited servo leaves the period at the mean rate the limit let it have (zero
+            # against a stop), within its rate limit either way.
+            self.rate = np.where(limited, (new - self.position) / dt_s,
+                                 np.clip(rate, -self.max_rate, self.max_rate))
         self.position = new
         return tuple(new.tolist())

@@ -45,8 +45,9 @@ def design_schedule(nominal, model, machs=(0.3, 0.6, 0.9, 1.2, 1.6, 2.0, 2.5, 3.
     """Design points of the rate autopilot along the nominal ascent at a Mach schedule."""
     from aerobee_sim.control.autopilot import Weights
     lins = linearise_along(nominal, times_at(nominal, 'mach', machs), model=model)
-    tau = model.scenario.vehicle.top.control.time_constant_s
-    return [design_point(lin, weights or Weights(), tau) for lin in lins]
+    c = model.scenario.vehicle.top.control
+    return [design_point(lin, weights or Weights(), c.time_constant_s, c.natural_frequency_rad_s,
+                         c.damping_ratio) for lin in lins]
 
 
 def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end_s: float = 50.0,

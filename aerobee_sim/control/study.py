@@ -182,10 +182,12 @@ def autopilot_report(scenario: str = 'nonrolling_1hz', out_dir: Path | None = No
     sc = _controlled_scenario(scenario)
     model = FlightModel(sc)
     points = design_schedule(run_flight(sc, record_dt_s=0.05), model)
+    c = sc.vehicle.top.control
+    dynamics = (f'wn {c.natural_frequency_rad_s / (2.0 * math.pi):g} Hz, zeta {c.damping_ratio:g}'
+                if c.natural_frequency_rad_s > 0.0 else f'tau {c.time_constant_s:g} s')
     lines = [f'rate autopilot of {sc.vehicle.name} on {sc.name} (actuator '
-             f'{math.degrees(sc.vehicle.top.control.max_deflection_rad):g} deg, '
-             f'{math.degrees(sc.vehicle.top.control.max_rate_rad_s):g} deg/s, '
-             f'tau {sc.vehicle.top.control.time_constant_s:g} s)',
+             f'{math.degrees(c.max_deflection_rad):g} deg, '
+             f'{math.degrees(c.max_rate_rad_s):g} deg/s, {dynamics})',
              't [s] |  Mach | qbar [kPa] | K_q [rad/(rad/s)] | K_xi [1/s] | slowest pole '
              '[1/s] | PM [deg] | GM | crossover [rad/s]']
     for p in points:

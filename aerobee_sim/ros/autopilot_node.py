@@ -438,7 +438,7 @@ def _make_node_class():
         def _reset(self) -> None:
             self._roll = RollIntegrator()
             self.autopilot.reset()
-            self.actuators.position[:] = 0.0
+            self.actuators.reset()
             self.engaged = self.tower_clear = False
             self.rate_commands.clear()
             self._last_t = {'odom': None, 'imu': None}

@@ -95,3 +95,4 @@ control:
     max_deflection_deg: 10.0  # position limit
     max_rate_deg_s: 300.0     # rate limit
     time_constant_s: 0.02     # first-order lag (0: ideal)
+    # (or, instead, a second-order servo: natural_frequency_hz and damping_ratio)
