@@ -72,12 +72,10 @@ def test_actuator_lag_rate_and_position_limits_against_their_closed_form():
     assert pos == pytest.approx((0.1, -0.1, 0.0, 0.2))        # position limit 0.2 rad
 
 
-@pytest.mark.slow
-def test_pitch_rate_step_meets_the_specification_where_the_uncontrolled_vehicle_cannot(
-        controlled):
-    sc, _, points = controlled
-    target = -0.02
-
+def _pitch_step_meets_the_spec(sc, points, target=-0.02):
+    """Fly the pitch-rate step at STEP_T_S under the scheduled autopilot and check the
+    specification (settling within 5 % in < 1 s, overshoot < 10 %, no limit active); returns
+    (target, command, run arrays)."""
     def command(t):
         return (target if t >= STEP_T_S else 0.0, 0.0)
     run = fly(sc, ScheduledAutopilot(points), command, t_end_s=STEP_T_S + 3.0,
@@ -85,6 +83,14 @@ def test_pitch_rate_step_meets_the_specification_where_the_uncontrolled_vehicle_
     rise, overshoot, settle = step_metrics(run['t_s'], run['q_rad_s'], STEP_T_S, target)
     assert settle < 1.0 and overshoot < 0.10, (rise, overshoot, settle)
     assert not run['saturated'].any()
+    return target, command, run
+
+
+@pytest.mark.slow
+def test_pitch_rate_step_meets_the_specification_where_the_uncontrolled_vehicle_cannot(
+        controlled):
+    sc, _, points = controlled
+    target, command, run = _pitch_step_meets_the_spec(sc, points)
     assert abs(run['q_rad_s'][-1] - target) < 0.02 * abs(target)        # integral action
     assert abs(run['r_rad_s'][-1]) < 0.02 * abs(target)                  # yaw held
     free = fly(sc, None, command, t_end_s=STEP_T_S + 3.0).arrays()
@@ -105,15 +111,7 @@ def test_pitch_rate_step_with_a_second_order_servo_meets_the_specification(contr
     model = FlightModel(sc2)
     points = design_schedule(run_flight(sc2, record_dt_s=0.05), model)
     assert all(p.phase_margin_deg >= 35.0 for p in points)
-    target = -0.02
-
-    def command(t):
-        return (target if t >= STEP_T_S else 0.0, 0.0)
-    run = fly(sc2, ScheduledAutopilot(points), command, t_end_s=STEP_T_S + 3.0,
-              t_start_s=STEP_T_S - 5.0).arrays()
-    rise, overshoot, settle = step_metrics(run['t_s'], run['q_rad_s'], STEP_T_S, target)
-    assert settle < 1.0 and overshoot < 0.10, (rise, overshoot, settle)
-    assert not run['saturated'].any()
+    _pitch_step_meets_the_spec(sc2, points)
 
 
 @pytest.mark.slow
