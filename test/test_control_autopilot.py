@@ -19,7 +19,8 @@ from aerobee_sim.api import load_scenario, scenario_path  # noqa: E402
 from aerobee_sim.config import load_vehicle  # noqa: E402
 from aerobee_sim.control.autopilot import (  # noqa: E402
     Actuators, ScheduledAutopilot, augmented, loop_margins)
-from aerobee_sim.control.closed_loop import design_schedule, fly, step_metrics  # noqa: E402
+from aerobee_sim.control.closed_loop import (  # noqa: E402
+    design_for, design_schedule, fly, step_metrics)
 from aerobee_sim.paths import config_dir  # noqa: E402
 from aerobee_sim.simulation.batch import run_flight  # noqa: E402
 from aerobee_sim.simulation.model import FlightModel  # noqa: E402
@@ -108,8 +109,7 @@ def test_pitch_rate_step_with_a_second_order_servo_meets_the_specification(contr
     vehicle = dataclasses.replace(sc.vehicle, stages=sc.vehicle.stages[:-1]
                                   + (dataclasses.replace(top, control=servo),))
     sc2 = dataclasses.replace(sc, vehicle=vehicle)
-    model = FlightModel(sc2)
-    points = design_schedule(run_flight(sc2, record_dt_s=0.05), model)
+    _, points = design_for(sc2)
     assert all(p.phase_margin_deg >= 35.0 for p in points)
     _pitch_step_meets_the_spec(sc2, points)
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from aerobee_sim.control.autopilot import Actuators, ScheduledAutopilot, design_point
 from aerobee_sim.control.linearise import linearise_along, times_at
+from aerobee_sim.simulation.model import FlightModel
 
 
 @dataclass
@@ -48,6 +49,14 @@ def design_schedule(nominal, model, machs=(0.3, 0.6, 0.9, 1.2, 1.6, 2.0, 2.5, 3.
     c = model.scenario.vehicle.top.control
     return [design_point(lin, weights or Weights(), c.time_constant_s, c.natural_frequency_rad_s,
                          c.damping_ratio) for lin in lins]
+
+
+def design_for(scenario, weights=None):
+    """(flight model, design points) of a controlled scenario: the schedule designed on its
+    nominal (uncontrolled) flight, as autopilot_node designs it at start-up."""
+    from aerobee_sim.simulation.batch import run_flight
+    model = FlightModel(scenario)
+    return model, design_schedule(run_flight(scenario, record_dt_s=0.05), model, weights=weights)
 
 
 def fly(scenario, autopilot: ScheduledAutopilot | None, rate_command=None, t_end_s: float = 50.0,

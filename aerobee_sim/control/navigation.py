@@ -26,18 +26,9 @@ from aerobee_sim.dynamics import quaternion as quat
 Vec3 = tuple[float, float, float]
 
 
-def earth_model(scenario):
-    """The scenario's Earth model (as ``FlightModel`` makes it; no aerodynamics loaded)."""
-    from aerobee_sim.earth import EARTH_MODELS
-    from aerobee_sim.environment.geodesy import LaunchSite as GeodeticSite
-    launch = scenario.launch
-    return EARTH_MODELS[scenario.earth](GeodeticSite(
-        math.radians(launch.latitude_deg), math.radians(launch.longitude_deg), launch.height_m))
-
-
 def earth_rate_site_ned(earth) -> Vec3:
     """The Earth's angular velocity in the launch site's NED axes [rad/s] (zero on the flat
-    Earth) from an Earth model (``FlightModel.earth``, :func:`earth_model`)."""
+    Earth) from an Earth model (``FlightModel.earth``, ``aerobee_sim.earth.earth_of``)."""
     w = tuple(float(c) for c in earth.rotation_rate_e_rad_s)
     if not any(w):
         return (0.0, 0.0, 0.0)

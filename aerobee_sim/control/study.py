@@ -176,12 +176,9 @@ def autopilot_report(scenario: str = 'nonrolling_1hz', out_dir: Path | None = No
     closed-loop figures of a rate step and a gust against the uncontrolled airframe, and their
     figures; plots into ``out_dir`` if given."""
     from aerobee_sim.control.autopilot import ScheduledAutopilot
-    from aerobee_sim.control.closed_loop import design_schedule, fly, step_metrics
-    from aerobee_sim.simulation.batch import run_flight
-    from aerobee_sim.simulation.model import FlightModel
+    from aerobee_sim.control.closed_loop import design_for, fly, step_metrics
     sc = _controlled_scenario(scenario)
-    model = FlightModel(sc)
-    points = design_schedule(run_flight(sc, record_dt_s=0.05), model)
+    model, points = design_for(sc)
     c = sc.vehicle.top.control
     dynamics = (f'wn {c.natural_frequency_rad_s / (2.0 * math.pi):g} Hz, zeta {c.damping_ratio:g}'
                 if c.natural_frequency_rad_s > 0.0 else f'tau {c.time_constant_s:g} s')
@@ -299,14 +296,11 @@ GUST_BAND_RAD_S = 0.01
 
 
 def _designed(name: str):
-    """(scenario, design points) of a shipped controlled scenario, as autopilot_node designs
-    them at start-up (the schedule on the scenario's nominal, uncontrolled flight)."""
+    """(scenario, design points) of a shipped controlled scenario (``design_for``)."""
     from aerobee_sim.api import load_scenario, scenario_path
-    from aerobee_sim.control.closed_loop import design_schedule
-    from aerobee_sim.simulation.batch import run_flight
-    from aerobee_sim.simulation.model import FlightModel
+    from aerobee_sim.control.closed_loop import design_for
     sc = load_scenario(scenario_path(name))
-    return sc, design_schedule(run_flight(sc, record_dt_s=0.05), FlightModel(sc))
+    return sc, design_for(sc)[1]
 
 
 def programme_windows(programme, t_end_s: float, hold_tail_s: float = 0.5,

@@ -61,6 +61,7 @@ import sys
 from dataclasses import dataclass
 from typing import Any, Optional
 
+from aerobee_sim.config import MAX_PROGRAMME_RATE_RAD_S
 from aerobee_sim.control.navigation import RollIntegrator, body_frd_to_nonrolling
 from aerobee_sim.ros import conversions, topics
 from aerobee_sim.ros.params import ParameterError
@@ -130,12 +131,13 @@ def validate(values: dict) -> AutopilotParams:
     if not 1e-4 <= out['control_period_s'] <= 10.0:
         raise ParameterError('control_period_s',
                              f"{out['control_period_s']} is outside [0.0001, 10.0]")
+    top = MAX_PROGRAMME_RATE_RAD_S       # the largest rate a scenario programme may command
     for name in ('pitch_rate_command_rad_s', 'yaw_rate_command_rad_s'):
-        if abs(out[name]) > 1.0:
-            raise ParameterError(name, f'|{out[name]}| rad/s exceeds 1 rad/s')
-    if not 0.0 <= out['max_rate_command_rad_s'] <= 1.0:
+        if abs(out[name]) > top:
+            raise ParameterError(name, f'|{out[name]}| rad/s exceeds {top:g} rad/s')
+    if not 0.0 <= out['max_rate_command_rad_s'] <= top:
         raise ParameterError('max_rate_command_rad_s',
-                             f"{out['max_rate_command_rad_s']} is outside [0, 1] rad/s")
+                             f"{out['max_rate_command_rad_s']} is outside [0, {top:g}] rad/s")
     if out['rate_source'] not in RATE_SOURCES:
         raise ParameterError('rate_source', f"must be one of {', '.join(RATE_SOURCES)}; got "
                                             f"{out['rate_source']!r}")
@@ -224,16 +226,6 @@ def load_controlled_scenario(text: str) -> Any:
     return scenario
 
 
-def design(scenario: Any) -> tuple[Any, list]:
-    """(flight model, design points) of the scenario, as the headless study designs them."""
-    from aerobee_sim.control.closed_loop import design_schedule
-    from aerobee_sim.simulation.batch import run_flight
-    from aerobee_sim.simulation.model import FlightModel
-    model = FlightModel(scenario)
-    nominal = run_flight(scenario, record_dt_s=0.05)
-    return model, design_schedule(nominal, model)
-
-
 def _stamp_ns(stamp: Any) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
 
@@ -275,7 +267,8 @@ def _make_node_class():
             self.last_rejection = ''
             if points is None:
                 self.get_logger().info('designing the gain schedule on the nominal flight ...')
-                model, points = design(self.scenario)
+                from aerobee_sim.control.closed_loop import design_for
+                model, points = design_for(self.scenario)
             self.model = model
             self.autopilot = ScheduledAutopilot(points)
             control = self.scenario.vehicle.top.control
@@ -308,8 +301,9 @@ def _make_node_class():
             self._imu: tuple[int, tuple, float] = (-1, (math.nan,) * 3, math.nan)
             self._last_t: dict = {'odom': None, 'imu': None}     # for telling a reset
             if self._use_imu:
-                from aerobee_sim.control.navigation import earth_model, earth_rate_site_ned
-                self.earth_rate_ned = earth_rate_site_ned(earth_model(self.scenario))
+                from aerobee_sim.control.navigation import earth_rate_site_ned
+                from aerobee_sim.earth import earth_of
+                self.earth_rate_ned = earth_rate_site_ned(earth_of(self.scenario))
                 self.create_subscription(Imu, topics.IMU_TOPIC, self._on_imu, sensor)
             self.create_subscription(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
                                      self._on_rate_command, publisher_qos('command'))

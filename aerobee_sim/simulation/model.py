@@ -19,9 +19,8 @@ from aerobee_sim.dynamics import quaternion as quat
 from aerobee_sim.dynamics.attitude import ATTITUDE_FORMULATIONS
 from aerobee_sim.dynamics.forces import ForceModel
 from aerobee_sim.dynamics.rigid_body import RigidBody6DOF
-from aerobee_sim.earth import EARTH_MODELS
+from aerobee_sim.earth import earth_of
 from aerobee_sim.environment.atmosphere import air_state
-from aerobee_sim.environment.geodesy import LaunchSite as GeodeticSite
 from aerobee_sim.environment.sample import Environment
 from aerobee_sim.environment.turbulence import DrydenField, TurbulentWind
 from aerobee_sim.environment.wind import Calm, ProfileWind
@@ -96,9 +95,8 @@ class FlightModel:
             aero_db = stage_table(vehicle, stage)
         self.aero_db = aero_db
         _check_reference(vehicle, stage, aero_db)
-        self.site = GeodeticSite(math.radians(launch.latitude_deg),
-                                 math.radians(launch.longitude_deg), launch.height_m)
-        self.earth = EARTH_MODELS[scenario.earth](self.site)
+        self.earth = earth_of(scenario)
+        self.site = self.earth.site
         pert = scenario.perturbations
         self.atmosphere = (air_state if pert.density_scale == 1.0
                            else _scaled_density(air_state, pert.density_scale))

@@ -32,9 +32,10 @@ TARGET = -0.02
 @pytest.fixture(scope='module')
 def designed():
     """(scenario, flight model, design points): designed once, as autopilot_node does at start."""
-    from aerobee_sim.ros.autopilot_node import design, load_controlled_scenario
+    from aerobee_sim.control.closed_loop import design_for
+    from aerobee_sim.ros.autopilot_node import load_controlled_scenario
     scenario = load_controlled_scenario(SCENARIO)
-    model, points = design(scenario)
+    model, points = design_for(scenario)
     return scenario, model, points
 
 
@@ -311,9 +312,10 @@ GUST_PEAK, GUST_REVERSAL, GUST_BAND, GUST_SETTLE_S = 0.2, 0.30, 0.01, 0.5
 
 @pytest.fixture(scope='module')
 def gust_designed():
-    from aerobee_sim.ros.autopilot_node import design, load_controlled_scenario
+    from aerobee_sim.control.closed_loop import design_for
+    from aerobee_sim.ros.autopilot_node import load_controlled_scenario
     scenario = load_controlled_scenario(GUST)
-    model, points = design(scenario)
+    model, points = design_for(scenario)
     return scenario, model, points
 
 
@@ -609,7 +611,8 @@ def test_earth_rate_removal_against_the_closed_form_and_the_core_snapshot():
     Earth-relative rate."""
     from aerobee_sim.api import load_scenario, scenario_path
     from aerobee_sim.control.navigation import (
-        earth_model, earth_rate_site_ned, earth_relative_rate)
+        earth_rate_site_ned, earth_relative_rate)
+    from aerobee_sim.earth import earth_of
     from aerobee_sim.simulation.simulator import Simulator
     sc = load_scenario(scenario_path('controlled_rate_hold')).with_overrides(
         earth='wgs84_rotating')
@@ -619,8 +622,8 @@ def test_earth_rate_removal_against_the_closed_form_and_the_core_snapshot():
     assert earth_rate_site_ned(sim.model.earth) == pytest.approx(
         (omega * math.cos(lat), 0.0, -omega * math.sin(lat)), rel=1e-12, abs=1e-18)
     flat = load_scenario(scenario_path('controlled_rate_hold'))
-    assert earth_rate_site_ned(earth_model(flat)) == (0.0, 0.0, 0.0)
-    assert earth_rate_site_ned(earth_model(sc)) == earth_rate_site_ned(sim.model.earth)
+    assert earth_rate_site_ned(earth_of(flat)) == (0.0, 0.0, 0.0)
+    assert earth_rate_site_ned(earth_of(sc)) == earth_rate_site_ned(sim.model.earth)
     while sim.t_s < 5.0:
         sim.step(0.01)
     snap = sim.snapshot()
