@@ -50,7 +50,8 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(150, 199)))
 def _subscriber_main(duration_s: float, best_effort: bool = False) -> None:
     """Child process: subscribe to every stream sim_node publishes, count, print the counts."""
     import rclpy
-    from aerobee_sim.ros import qos, topics
+    from aerobee_sim.interface import topics
+    from aerobee_sim.ros import qos
     rclpy.init()
     node = rclpy.create_node('bench_subscriber')
     counts = {}
@@ -121,7 +122,8 @@ STREAM_CONFIGS = {
 
 def _topics_per_second(overrides: dict) -> dict:
     """{topic: messages per sim second} sim_node publishes with these parameters."""
-    from aerobee_sim.ros import params, sim_publisher, topics
+    from aerobee_sim.interface import params, topics
+    from aerobee_sim.ros import sim_publisher
     settings = params.validate(overrides)
     rates = params.stream_rates_hz(settings.values)
     out = {}
@@ -137,7 +139,7 @@ def bench_core(overrides: dict, sim_seconds: float) -> float:
     """CPU [s] per sim s of the core alone: the physics steps and a state at every instant some
     stream is due (what sim_node computes before any message exists)."""
     from aerobee_sim.config import default_scenario_path, load_scenario
-    from aerobee_sim.ros import params
+    from aerobee_sim.interface import params
     from aerobee_sim.simulation.simulator import Simulator
     settings = params.validate(overrides)
     every = params.stream_schedule(settings).every
@@ -185,7 +187,8 @@ def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'event
     rate asks; a subscriber of every stream in a child process. CPU [s] per wall second."""
     import rclpy
     from rclpy.clock import Clock, ClockType
-    from aerobee_sim.ros import qos, topics
+    from aerobee_sim.interface import topics
+    from aerobee_sim.ros import qos
     from aerobee_sim.ros.sim_node import make_executor
     per_s = _topics_per_second(overrides)
     child = subprocess.Popen([sys.executable, __file__, '--subscriber', str(wall_seconds + 8.0)],
@@ -239,7 +242,7 @@ def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'event
 def bench_publish_path(sim_seconds: float = 20.0, passes: int = 5) -> None:
     """The ``--publish-path`` timing (see the module docstring)."""
     from aerobee_sim.config import default_scenario_path, load_scenario
-    from aerobee_sim.ros import params
+    from aerobee_sim.interface import params
     from aerobee_sim.ros.sim_publisher import StatePublisher
     from aerobee_sim.sensors.suite import SensorSuite
     from aerobee_sim.simulation.simulator import Simulator
@@ -283,7 +286,7 @@ def bench_publish_path(sim_seconds: float = 20.0, passes: int = 5) -> None:
 def _stepper_bookkeeping(overrides: dict, sim_seconds: float) -> tuple[float, float]:
     """(CPU [s] of the core stepper less its simulator calls, sim s flown) at factor 0."""
     from aerobee_sim.config import default_scenario_path, load_scenario
-    from aerobee_sim.ros import params
+    from aerobee_sim.interface import params
 
     class DropOutput:
         def state(self, _snap, _streams):

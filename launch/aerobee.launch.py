@@ -7,7 +7,7 @@
     ros2 launch aerobee_sim aerobee.launch.py scenario:=controlled_rate_hold autopilot:=true
     ros2 launch aerobee_sim aerobee.launch.py namespace:=rocket1 params_file:=my_sim_node.yaml
 
-Thin: the arguments, their checks and what each node gets are aerobee_sim.ros.launch_args
+Thin: the arguments, their checks and what each node gets are aerobee_sim.interface.launch_args
 (tested without launch). An unknown argument, a scenario or params file that does not exist, or
 a bad value stops the launch before any node starts, naming the argument. With ``record`` the
 launch ends when the recorder has written the run (at impact); a node that exits with an error
@@ -23,7 +23,7 @@ from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, Shutdown
 from launch_ros.actions import Node
 
-from aerobee_sim.ros import launch_args
+from aerobee_sim.interface import launch_args
 
 
 def _on_exit(spec):

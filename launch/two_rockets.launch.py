@@ -8,13 +8,13 @@ frame_prefix 'auto': rocket1/odom, rocket1/base_link, ...); only rocket1's sim_n
 /clock (two sources would make sim time jump back and forth); each recorder records its own
 rocket (output_dir/rocket1/run_*, output_dir/rocket2/run_*) and paces its own sim_node. The
 launch ends once both recorders have written their run, or as soon as any node fails (exit
-status 1). Arguments and their checks: aerobee_sim.ros.launch_args (``TWO_ROCKET_ARGUMENTS``).
+status 1). Arguments and their checks: aerobee_sim.interface.launch_args (``TWO_ROCKET_ARGUMENTS``).
 """
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction, Shutdown
 from launch_ros.actions import Node
 
-from aerobee_sim.ros import launch_args
+from aerobee_sim.interface import launch_args
 
 
 def _on_exit(spec, finished, to_finish):

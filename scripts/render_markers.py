@@ -20,19 +20,19 @@ import numpy as np
 
 
 def _world(points_flu, tip, q_xyzw):
-    from aerobee_sim.ros import conversions
+    from aerobee_sim.interface import conversions
     q = conversions.xyzw_to_wxyz(q_xyzw)
     return np.array([np.add(tip, conversions.quat_rotate(q, p)) for p in points_flu])
 
 
 def _pose(snap):
-    from aerobee_sim.ros import conversions
+    from aerobee_sim.interface import conversions
     return conversions.ned_to_enu(snap.position_ned_m), conversions.q_enu_from_flu_xyzw(
         snap.q_ned_from_body)
 
 
 def _event(ev):
-    from aerobee_sim.ros import conversions
+    from aerobee_sim.interface import conversions
     s = ev.snapshot
     return {'event': ev.name, 't_s': ev.t_s,
             'position_enu_m': list(conversions.ned_to_enu(s.position_ned_m)),
@@ -42,7 +42,7 @@ def _event(ev):
 def _draw(ax, view, t_s, pose, scale=1.0, colors=True):
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-    from aerobee_sim.ros import description
+    from aerobee_sim.interface import description
     bodies = [(view.parts(), view.x_cg_m(t_s), pose)]
     bodies += [(b.parts, b.x_cg_m, (b.position, b.q_xyzw)) for b in view.bodies.values()]
     for parts, x_cg, (position, q) in bodies:
@@ -65,7 +65,7 @@ def main(argv=None) -> int:
     import matplotlib.pyplot as plt
 
     from aerobee_sim.api import fly
-    from aerobee_sim.ros import description
+    from aerobee_sim.interface import description
     result = fly(args.scenario)
     snaps = result.snapshots
     events = sorted(result.events, key=lambda e: e.t_s)

@@ -60,7 +60,7 @@ stop_nodes() {
 trap 'echo "run.sh: interrupted, stopping the nodes" >&2; stop_nodes; exit 130' INT TERM
 
 # The recorder starts first, so its subscriptions exist before sim_node publishes the first sample.
-# It paces sim_node (pace:=true / pace_subscribers:=1, aerobee_sim/ros/pacing.py): sim_node never
+# It paces sim_node (pace:=true / pace_subscribers:=1, aerobee_sim/interface/pacing.py): sim_node never
 # runs more than 50 ticks ahead of what the recorder has taken, so nothing is lost at any speed.
 "$py" -m aerobee_sim.ros.recorder_node --ros-args -p "output_dir:=$output_dir" \
   -p progress_period_s:=1.0 -p pace:=true \

@@ -1,4 +1,4 @@
-"""Tests of aerobee_sim.ros.conversions (core NED/FRD <-> ROS ENU/FLU) on hand-made cases.
+"""Tests of aerobee_sim.interface.conversions (core NED/FRD <-> ROS ENU/FLU) on hand-made cases.
 
 The expected values are worked out by hand in each test from the frame definitions (REP 103:
 ENU world, FLU body; core: NED world, FRD body) and the thesis' 3-2-1 quaternion (eq 2.14).
@@ -9,7 +9,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from aerobee_sim.ros import conversions as cv
+from aerobee_sim.interface import conversions as cv
 
 G = 9.80665
 DEG = math.pi / 180.0

@@ -12,7 +12,7 @@ import pytest
 from scipy.stats import chi2
 
 from aerobee_sim.results.timeseries import imu_series
-from aerobee_sim.ros import conversions, params
+from aerobee_sim.interface import conversions, params
 from aerobee_sim.sensors.imu import Imu, ImuSpec, ImuSpecError
 from aerobee_sim.simulation.outputs import Snapshot
 

@@ -1,12 +1,12 @@
-"""The launch files' argument rules (aerobee_sim.ros.launch_args) without ROS or launch: unknown
+"""The launch files' argument rules (aerobee_sim.interface.launch_args) without ROS or launch: unknown
 names, bad values, and what each node is given."""
 from pathlib import Path
 
 import pytest
 
 from aerobee_sim.paths import config_dir
-from aerobee_sim.ros import launch_args as la
-from aerobee_sim.ros.launch_args import LaunchArgumentError
+from aerobee_sim.interface import launch_args as la
+from aerobee_sim.interface.launch_args import LaunchArgumentError
 
 ROOT = Path(__file__).resolve().parents[1]
 NAMES = [a.name for a in la.ARGUMENTS]
@@ -112,7 +112,7 @@ def test_a_bad_value_is_refused_naming_the_argument(name, text):
 
 
 def test_the_real_time_factor_range_is_sim_nodes():
-    from aerobee_sim.ros.params import SPEC_BY_NAME
+    from aerobee_sim.interface.params import SPEC_BY_NAME
     low, high = SPEC_BY_NAME['real_time_factor'].value_range
     assert la.parse({'real_time_factor': str(high)}).real_time_factor == high
     with pytest.raises(LaunchArgumentError):
@@ -159,7 +159,8 @@ def test_use_sim_time_reaches_every_node():
 
 
 def test_every_parameter_set_is_one_the_node_declares():
-    from aerobee_sim.ros import params, viz_node
+    from aerobee_sim.interface import params
+    from aerobee_sim.ros import viz_node
     declared = {
         'sim_node': set(params.SIM_NODE.by_name),
         'viz_node': set(viz_node.VIZ.by_name),

@@ -11,7 +11,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from aerobee_sim.ros import launch_args as la
+from aerobee_sim.interface import launch_args as la
 
 ROOT = Path(__file__).resolve().parents[1]
 

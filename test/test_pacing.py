@@ -2,7 +2,7 @@
 import pytest
 
 pytest.importorskip('rclpy')        # aerobee_sim.ros.qos imports rclpy.qos
-from aerobee_sim.ros.pacing import PACE_WINDOW_TICKS, MatchGate, PaceGate  # noqa: E402
+from aerobee_sim.interface.pacing import PACE_WINDOW_TICKS, MatchGate, PaceGate  # noqa: E402
 from aerobee_sim.ros.qos import SENSOR_DEPTH  # noqa: E402
 
 

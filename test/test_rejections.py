@@ -1,6 +1,6 @@
-"""The rejection book of the nodes (aerobee_sim.ros.diagnostics.Rejections): counted by topic and
+"""The rejection book of the nodes (aerobee_sim.interface.health.Rejections): counted by topic and
 reason, logged per topic and reason with a throttle that never hides a new reason."""
-from aerobee_sim.ros.diagnostics import Rejections
+from aerobee_sim.interface.health import Rejections
 
 
 class FakeClock:

@@ -10,7 +10,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from aerobee_sim.ros import params
+from aerobee_sim.interface import params
 from aerobee_sim.sensors.gnss import COCOM_HEIGHT_M
 from aerobee_sim.sensors.suite import SensorSuite
 

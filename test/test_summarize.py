@@ -25,7 +25,7 @@ from aerobee_sim.results.rebuild import RebuildError, fix_altitude_at, rebuild
 from aerobee_sim.results.recorder_csv import COLUMN_NAMES, read_csv
 from aerobee_sim.results.recorder_summary import (AFTER_LAST_SAMPLE, BEFORE_FIRST_SAMPLE,
                                                   EventStates, flight_figures)
-from aerobee_sim.ros import conversions
+from aerobee_sim.interface import conversions
 
 G = 9.80665
 W0, U0 = 24.5, 3.0                     # m/s up, north

@@ -1,4 +1,4 @@
-"""viz_node's pure side (aerobee_sim.ros.description) and its shipped viewer configs: the URDF
+"""viz_node's pure side (aerobee_sim.interface.description) and its shipped viewer configs: the URDF
 against the vehicle file's numbers, the earth -> world transform against the WGS84 closed form,
 event poses, and the RViz config / Foxglove layout against the topics the nodes publish."""
 import json
@@ -10,7 +10,7 @@ import yaml
 
 from aerobee_sim.config import load_scenario
 from aerobee_sim.paths import config_dir
-from aerobee_sim.ros import conversions, description, topics
+from aerobee_sim.interface import conversions, description, topics
 
 ROOT = config_dir().parent
 SCENARIO = config_dir() / 'scenarios' / 'aerobee150a_two_stage.yaml'
@@ -147,7 +147,7 @@ RVIZ_TYPES = {'rviz_default_plugins/RobotModel': 'std_msgs/msg/String',
 def test_rviz_config_shows_what_the_nodes_publish():
     rviz = yaml.safe_load((ROOT / 'config' / 'rviz' / 'aerobee.rviz').read_text())
     manager = rviz['Visualization Manager']
-    from aerobee_sim.ros.params import SPEC_BY_NAME
+    from aerobee_sim.interface.params import SPEC_BY_NAME
     assert manager['Global Options']['Fixed Frame'] == SPEC_BY_NAME['world_frame_id'].default
     published = _published()
     classes = set()
@@ -189,7 +189,7 @@ def test_foxglove_layout_shows_what_the_nodes_publish():
 
 
 def test_viz_node_parameters_are_checked_by_the_kit_naming_the_bad_one():
-    from aerobee_sim.ros.params import ParameterError
+    from aerobee_sim.interface.params import ParameterError
     from aerobee_sim.ros.viz_node import VIZ
     assert VIZ.check({})['earth_frame_id'] == 'earth'
     for values, name in (({'marker_period_s': -1.0}, 'marker_period_s'),

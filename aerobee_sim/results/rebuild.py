@@ -20,8 +20,8 @@ from typing import Sequence
 from aerobee_sim.results.bag import _typestore
 from aerobee_sim.results.recorder_csv import CsvWriter
 from aerobee_sim.results.recording import Recording, fix_altitude_at, write_summary
-from aerobee_sim.ros import topics
-from aerobee_sim.ros.recorder_join import JOINED_LATEST, JOINED_STAMPED, raw_stamp_ns, stamp_ns
+from aerobee_sim.interface import topics
+from aerobee_sim.interface.recorder_join import JOINED_LATEST, JOINED_STAMPED, raw_stamp_ns, stamp_ns
 
 __all__ = ['rebuild', 'fix_altitude_at', 'bag_namespace', 'body_topics', 'RebuildError']
 

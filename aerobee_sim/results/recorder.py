@@ -30,8 +30,8 @@ from aerobee_sim.results.recorder_csv import row_as_dict
 from aerobee_sim.results.recording import Recording, write_summary
 from aerobee_sim.results.run_files import RunFiles
 from aerobee_sim.results.run_info import CUSTOM_DATA_KEY, encode_run_info
-from aerobee_sim.ros import topics
-from aerobee_sim.ros.recorder_join import ClockWatch
+from aerobee_sim.interface import topics
+from aerobee_sim.interface.recorder_join import ClockWatch
 
 __all__ = ['RunRecorder']
 

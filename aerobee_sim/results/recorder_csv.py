@@ -8,7 +8,7 @@ Every column name carries its unit and, for vectors, its frame (``<quantity>_<ax
 * ``enu`` world ENU at the launch point (REP 103/105 ``odom``), ``flu`` body FLU at the CG and
   ``imu`` the IMU frame (FLU at the CG): the values exactly as sim_node published them;
 * ``ned`` / ``frd``: the same state converted back to the core frames with
-  ``aerobee_sim.ros.conversions`` (Euler angles 3-2-1 from NED to FRD, as in the core Snapshot).
+  ``aerobee_sim.interface.conversions`` (Euler angles 3-2-1 from NED to FRD, as in the core Snapshot).
 
 A cell is empty when no joined sample was there (counted as a join mismatch in summary.json).
 docs/recorder.md lists every column.

@@ -4,11 +4,11 @@
 recorder_node (from DDS) or by :func:`aerobee_sim.results.rebuild.rebuild` (from a bag), and
 holds what summary.json and the plots are made of:
 
-* the CSV rows (:class:`aerobee_sim.ros.recorder_join.RowJoiner`, handed to ``write_row``), the
+* the CSV rows (:class:`aerobee_sim.interface.recorder_join.RowJoiner`, handed to ``write_row``), the
   running flight statistics (:class:`~aerobee_sim.results.recorder_csv.FlightStats`) and each
   event's state (:class:`~aerobee_sim.results.recorder_summary.EventStates`: none before the
   first sample);
-* per-topic reception (:class:`~aerobee_sim.ros.recorder_join.StreamState`) and decode errors;
+* per-topic reception (:class:`~aerobee_sim.interface.recorder_join.StreamState`) and decode errors;
 * each separated body's ``<body>/odom`` samples
   (:class:`~aerobee_sim.results.recorder_summary.BodyTrack`) and which event ends the flight
   (:meth:`Recording.is_final`);
@@ -32,8 +32,8 @@ from aerobee_sim.results.recorder_csv import COLUMN_NAMES, FlightStats, plot_col
 from aerobee_sim.results.recorder_summary import (BodyTrack, EventStates, flight_figures,
                                                   separated_figures)
 from aerobee_sim.results.run_info import decode_run_info
-from aerobee_sim.ros import topics
-from aerobee_sim.ros.recorder_join import NS_PER_S, RowJoiner, StreamState
+from aerobee_sim.interface import topics
+from aerobee_sim.interface.recorder_join import NS_PER_S, RowJoiner, StreamState
 
 __all__ = ['Recording', 'write_summary', 'fix_altitude_at', 'NO_FIX']
 

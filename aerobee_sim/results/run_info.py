@@ -26,7 +26,7 @@ from typing import Any, Mapping
 
 import aerobee_sim
 from aerobee_sim.results.json_safe import finite_or_none
-from aerobee_sim.ros import topics
+from aerobee_sim.interface import topics
 
 __all__ = ['describe_run', 'separated_bodies_of', 'encode_run_info', 'decode_run_info', 'jsonable', 'RUN_INFO_KEYS',
            'CUSTOM_DATA_KEY']

@@ -73,8 +73,9 @@ from aerobee_sim.control.autopilot import Actuators, ScheduledAutopilot
 from aerobee_sim.control.navigation import (RollIntegrator, body_frd_to_nonrolling,
                                             earth_rate_site_ned, earth_relative_rate)
 from aerobee_sim.earth import earth_of
-from aerobee_sim.ros import conversions, diagnostics, params, topics
-from aerobee_sim.ros.params import ParameterError
+from aerobee_sim.interface import conversions, health, params, topics
+from aerobee_sim.ros import diagnostics, node_params
+from aerobee_sim.interface.params import ParameterError
 from aerobee_sim.ros.qos import publisher_qos, stream_qos
 from aerobee_sim.ros.startup import spin_until_signal
 
@@ -166,7 +167,7 @@ class AutopilotNode(Node):
     def __init__(self, *, model: Any = None, points: Optional[list] = None,
                  node_name: str = 'autopilot_node', **node_kwargs: Any) -> None:
         super().__init__(node_name, **node_kwargs)
-        self.settings = s = params.AUTOPILOT.declare(self)
+        self.settings = s = node_params.declare(self, params.AUTOPILOT)
         #: The frame id a rate_command must carry (prefixed as sim_node's frames).
         self.nonrolling_frame_id = topics.frame_id(
             topics.frame_prefix(s.frame_prefix, self.get_namespace()), s.nonrolling_frame_id)
@@ -174,7 +175,7 @@ class AutopilotNode(Node):
         check_programme(s, self.scenario)
         self.programme = self.scenario.rate_programme
         self.rate_commands = RateCommands()
-        self.rejections = diagnostics.Rejections()
+        self.rejections = health.Rejections()
         if points is None:
             self.get_logger().info('designing the gain schedule on the nominal flight ...')
             from aerobee_sim.control.closed_loop import design_for
@@ -215,8 +216,8 @@ class AutopilotNode(Node):
                                  self._on_rate_command, publisher_qos('command'))
         self.create_timer(0.05, self._try_command)     # a command held back by discovery
         self._pub_diagnostics = self.create_publisher(
-            DiagnosticArray, diagnostics.DIAGNOSTICS_TOPIC, publisher_qos('diagnostics'))
-        self.create_timer(diagnostics.DIAGNOSTICS_PERIOD_S, self._publish_diagnostics,
+            DiagnosticArray, health.DIAGNOSTICS_TOPIC, publisher_qos('diagnostics'))
+        self.create_timer(health.DIAGNOSTICS_PERIOD_S, self._publish_diagnostics,
                           clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f'{len(points)} design points, control period {s.control_period_s:g} s, '
@@ -240,9 +241,9 @@ class AutopilotNode(Node):
             'rejected_commands': self.rejected_commands,
             **self.rejections.as_values()}
         if self.rejected_commands:
-            level, message = diagnostics.WARN, f'rejected: {self.rejections.last}'
+            level, message = health.WARN, f'rejected: {self.rejections.last}'
         else:
-            level = diagnostics.OK
+            level = health.OK
             message = 'engaged' if self.engaged else 'waiting to engage'
         return diagnostics.make_status(f'{self.get_name()}: control', level, message,
                                        values)

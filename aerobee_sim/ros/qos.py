@@ -24,7 +24,7 @@ diagnostics reliable   volatile        10    ``diagnostic_updater`` default (sys
 command    reliable    volatile        10    Subscriptions (spin_command, disturbance, wind):
                                              a command must not be lost. A best-effort
                                              publisher will NOT match them.
-pace       reliable    volatile        100   Acknowledgements of pacers (aerobee_sim.ros.pacing).
+pace       reliable    volatile        100   Acknowledgements of pacers (aerobee_sim.interface.pacing).
 latched    reliable    transient local 1     One message that describes a state (run_info): a
                                              late subscriber gets the latest.
 ========== =========== =============== ===== =================================================
@@ -34,6 +34,7 @@ everything, reliable needs a reliable publisher; transient local needs a transie
 """
 from __future__ import annotations
 
+from aerobee_sim.interface.topics import EVENTS_DEPTH, SENSOR_DEPTH
 from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
 
@@ -41,11 +42,6 @@ __all__ = ['SENSOR_QOS', 'SENSOR_BEST_EFFORT_QOS', 'EVENTS_QOS', 'CLOCK_QOS', 'T
            'DIAGNOSTICS_QOS', 'COMMAND_QOS', 'PACE_QOS', 'PUBLISHER_QOS', 'EVENTS_DEPTH',
            'SENSOR_DEPTH',
            'publisher_qos', 'stream_qos', 'subscriber_qos']
-
-EVENTS_DEPTH = 50
-#: KEEP_LAST depth of the reliable state streams: a reliable subscriber may lag this many ticks
-#: before the publisher overwrites a sample it has not acknowledged.
-SENSOR_DEPTH = 100
 
 SENSOR_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=SENSOR_DEPTH,
                         reliability=ReliabilityPolicy.RELIABLE,
@@ -82,7 +78,7 @@ LATCHED_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
-#: QoS by the ``TopicSpec.qos`` class name of aerobee_sim.ros.topics.
+#: QoS by the ``TopicSpec.qos`` class name of aerobee_sim.interface.topics.
 PUBLISHER_QOS: dict[str, QoSProfile] = {
     'sensor': SENSOR_QOS,
     'events': EVENTS_QOS,

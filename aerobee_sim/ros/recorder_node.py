@@ -37,11 +37,11 @@ else:
 from aerobee_sim.results.rebuild import feed_odom, stamped_values
 from aerobee_sim.results.recorder import RunRecorder
 from aerobee_sim.results.run_files import RunFolderError, make_run_dir
-from aerobee_sim.ros import diagnostics, pacing, params
+from aerobee_sim.interface import health, pacing, params, topics
+from aerobee_sim.interface.params import ParameterError
+from aerobee_sim.interface.recorder_join import JOINED_LATEST, JOINED_STAMPED, NS_PER_S, raw_stamp_ns
+from aerobee_sim.ros import diagnostics, node_params
 from aerobee_sim.ros import qos as aqos
-from aerobee_sim.ros import topics
-from aerobee_sim.ros.params import ParameterError
-from aerobee_sim.ros.recorder_join import JOINED_LATEST, JOINED_STAMPED, NS_PER_S, raw_stamp_ns
 from aerobee_sim.ros.startup import make_executor, spin_until_signal
 
 __all__ = ['RecorderNode', 'RecorderStartError', 'make_run_dir', 'main']
@@ -69,7 +69,7 @@ class RecorderNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('recorder_node', **kwargs)
-        p = params.RECORDER.declare(self)       # ParameterError naming a bad one
+        p = node_params.declare(self, params.RECORDER)       # ParameterError naming a bad one
         self.executor_kind: str = p['executor']
         rate = p['expected_publish_rate_hz']
         try:
@@ -119,8 +119,8 @@ class RecorderNode(Node):
         self.create_timer(p['flush_period_s'], self.rec.commit, clock=steady)
         self.create_timer(0.05, self._check_stop, clock=steady)
         self._pub_diagnostics = self.create_publisher(
-            DiagnosticArray, diagnostics.DIAGNOSTICS_TOPIC, aqos.publisher_qos('diagnostics'))
-        self.create_timer(diagnostics.DIAGNOSTICS_PERIOD_S, self._publish_diagnostics, clock=steady)
+            DiagnosticArray, health.DIAGNOSTICS_TOPIC, aqos.publisher_qos('diagnostics'))
+        self.create_timer(health.DIAGNOSTICS_PERIOD_S, self._publish_diagnostics, clock=steady)
         if self._pub_pace is not None:
             self.create_timer(pacing.PACE_HEARTBEAT_S, self._send_ack, clock=steady)
         if p['progress_period_s'] > 0.0:
@@ -396,15 +396,15 @@ class RecorderNode(Node):
         clock = self.clock
         values['clock publishers max'] = clock.publishers_max
         values['clock backward steps'] = clock.backward_steps
-        level = diagnostics.WARN if total else diagnostics.OK
+        level = health.WARN if total else health.OK
         message = (f'{total} messages dropped' if total else
                    ('finished' if self.finalized else 'recording'))
         if clock.publishers_max > 1 or clock.backward_steps:
-            level = diagnostics.WARN
+            level = health.WARN
             message = (f'/clock: {clock.publishers_max} publishers seen, '
                        f'{clock.backward_steps} steps back; ' + message)
         if rec.files.write_error:
-            level, message = diagnostics.ERROR, rec.files.write_error
+            level, message = health.ERROR, rec.files.write_error
         return diagnostics.make_status(f'{self.get_name()}: recording', level, message, values)
 
     def _publish_diagnostics(self) -> None:

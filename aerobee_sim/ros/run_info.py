@@ -11,7 +11,7 @@ from typing import Any
 from std_msgs.msg import String
 
 from aerobee_sim.results.run_info import describe_run, encode_run_info
-from aerobee_sim.ros import topics
+from aerobee_sim.interface import topics
 from aerobee_sim.ros.qos import publisher_qos
 
 __all__ = ['RunInfoPublisher']

@@ -2,13 +2,13 @@
 
 Wiring only: parameters in, commands and services to the core, messages out. The physics is the
 core ``Simulator`` (NED / FRD) and its sensor models (``aerobee_sim.sensors.suite``);
-``aerobee_sim.ros.conversions`` gives the ROS frames (ENU / FLU, REP 103/105/145). Every decision
+``aerobee_sim.interface.conversions`` gives the ROS frames (ENU / FLU, REP 103/105/145). Every decision
 lives in code without rclpy, tested without DDS: the real-time scheduler, lock-step and pacing
 in the core's ``aerobee_sim.simulation.realtime`` (a steady-clock timer calls ``tick``, one bounded
 budget of work per call at every real-time factor); the parameters, what they build and which
-changes rebuild, apply at once or are refused in flight in ``aerobee_sim.ros.params``; the
-command checks in ``aerobee_sim.ros.commands``; the /diagnostics status in
-``aerobee_sim.ros.diagnostics``; the one-/clock-source decision in ``aerobee_sim.ros.clock_guard``.
+changes rebuild, apply at once or are refused in flight in ``aerobee_sim.interface.params``; the
+command checks in ``aerobee_sim.interface.commands``; the /diagnostics status in
+``aerobee_sim.interface.health``; the one-/clock-source decision in ``aerobee_sim.interface.clock_guard``.
 The messages are ``aerobee_sim.ros.sim_publisher``'s. Interface: docs/ros_interface.md.
 
 Run: ``ros2 run aerobee_sim sim_node --ros-args --params-file config/sim_node.yaml`` or
@@ -30,9 +30,11 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Header
 from std_srvs.srv import Empty, SetBool, Trigger
 
-from aerobee_sim.ros import commands, conversions, diagnostics, pacing, params, topics
-from aerobee_sim.ros.clock_guard import ClockGuard
-from aerobee_sim.ros.params import ParameterError
+from aerobee_sim.config import default_scenario_path
+from aerobee_sim.interface import commands, conversions, health, pacing, params, topics
+from aerobee_sim.interface.clock_guard import ClockGuard
+from aerobee_sim.interface.params import ParameterError
+from aerobee_sim.ros import diagnostics, node_params
 from aerobee_sim.ros.qos import publisher_qos
 from aerobee_sim.ros.run_info import RunInfoPublisher
 from aerobee_sim.ros.sim_publisher import (EXACT_VARIANCE, HAVE_TF2_MSGS, StatePublisher,
@@ -59,7 +61,8 @@ class SimNode(Node):
                  node_name: str = 'sim_node', **node_kwargs: Any) -> None:
         super().__init__(node_name, **node_kwargs)
         self._factory = simulator_factory or _default_simulator_factory
-        self._settings = s = params.declare_parameters(self)
+        self._settings = s = params.validate(node_params.declare(
+            self, params.SIM_NODE, {'scenario': str(default_scenario_path())}))
         self._scenario = params.build_scenario(s)
         try:
             self._sim = self._factory(self._scenario, bool(s['auto_launch']))
@@ -78,7 +81,7 @@ class SimNode(Node):
         # Set when this node must end (clock_conflict 'stop'); startup.spin_until_signal reads it.
         self.exit_status: Optional[int] = None
         self.exit_reason = ''
-        self.rejections = diagnostics.Rejections()
+        self.rejections = health.Rejections()
         self.fin_commands = 0          # accepted fin_command messages
         # The core sensor models, chosen once here (IMU, barometer, GNSS; docs/ros_interface.md).
         self._sensors = SensorSuite(params.sensor_suite_spec(s))
@@ -109,7 +112,7 @@ class SimNode(Node):
         self._steady_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self._timer = self.create_timer(params.tick_period_s(s), self._on_tick,
                                         clock=self._steady_clock)
-        self._diag = diagnostics.SimDiagnostics(self._sim.t_s,
+        self._diag = health.SimDiagnostics(self._sim.t_s,
                                                 1.0 / float(s['diagnostics_rate_hz']))
         self.create_timer(self._diag.period_s, self._publish_diagnostics, clock=self._steady_clock)
         self.get_logger().info(params.start_summary(s, self._scenario))
@@ -122,7 +125,7 @@ class SimNode(Node):
                                       (self.world_frame_id, self.body_frame_id, self.imu_frame_id),
                                       topics.separated_bodies(self._scenario.vehicle))
         self._pub_diagnostics = self.create_publisher(
-            DiagnosticArray, diagnostics.DIAGNOSTICS_TOPIC, publisher_qos('diagnostics'))
+            DiagnosticArray, health.DIAGNOSTICS_TOPIC, publisher_qos('diagnostics'))
         for msg_type, name, callback in (
                 (Float64, topics.SPIN_COMMAND_TOPIC, self._on_spin_command),
                 (WrenchStamped, topics.DISTURBANCE_TOPIC, self._on_disturbance),
@@ -176,14 +179,14 @@ class SimNode(Node):
 
     def flight_phase(self) -> str:
         """'waiting_for_subscribers', or the core stepper's phase (docs/ros_interface.md)."""
-        return diagnostics.node_phase(self._stepper.phase(), self._match_gate.open)
+        return health.node_phase(self._stepper.phase(), self._match_gate.open)
 
     def diagnostic_status(self) -> Any:
         """The node's DiagnosticStatus now (also sampled by the /diagnostics timer)."""
-        health = diagnostics.SimHealth.of_stepper(
+        sampled = health.SimHealth.of_stepper(
             self._stepper, self.flight_phase(), time.monotonic(),
             self.streams.pub_clock is not None, self.clock_conflict)
-        level, message, values = self._diag.status(health, self.rejections)
+        level, message, values = self._diag.status(sampled, self.rejections)
         return diagnostics.make_status(f'{self.get_name()}: simulation', level, message, values)
 
     # ------------------------------------------------------------------------------ stepping
@@ -357,7 +360,7 @@ class SimNode(Node):
     def _on_set_parameters(self, changed: list) -> SetParametersResult:
         if self._resolving:
             return SetParametersResult(successful=True)
-        reason = self._changes.check(params.read_values(self),
+        reason = self._changes.check(node_params.read(self, params.SIM_NODE),
                                      [(p.name, p.value) for p in changed], self._scenario,
                                      self.in_flight(), self._sim.t_s)
         return SetParametersResult(successful=reason is None, reason=reason or '')

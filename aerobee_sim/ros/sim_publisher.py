@@ -1,9 +1,9 @@
 """The publishing side of sim_node: every state stream and the events, from core snapshots.
 
-``StatePublisher`` owns the publishers (names from ``aerobee_sim.ros.topics``, QoS from
+``StatePublisher`` owns the publishers (names from ``aerobee_sim.interface.topics``, QoS from
 ``aerobee_sim.ros.qos``), the messages it reuses tick after tick (``publish()`` serialises at
 once), the per-topic counts, and the conversion of a core ``Snapshot`` (NED / FRD) into ROS
-messages (ENU / FLU) through ``aerobee_sim.ros.conversions``. It holds no physics; the sensor
+messages (ENU / FLU) through ``aerobee_sim.interface.conversions``. It holds no physics; the sensor
 errors are the core models' (``aerobee_sim.sensors.suite``: IMU, barometer, GNSS). sim_node
 (``aerobee_sim.ros.sim_node``) and its core scheduler decide when, and which streams
 (``topics.STREAM_TOPICS``); this module only how.
@@ -23,7 +23,7 @@ from rclpy.event_handler import PublisherEventCallbacks
 from std_msgs.msg import Float64, String
 
 from aerobee_sim.results.json_safe import finite_or_none
-from aerobee_sim.ros import conversions, topics
+from aerobee_sim.interface import conversions, topics
 from aerobee_sim.ros.qos import publisher_qos, stream_qos
 from aerobee_sim.simulation.realtime import StateRefused
 
@@ -80,7 +80,7 @@ class StatePublisher:
     ----------
     node : rclpy.node.Node
         The node the publishers belong to.
-    settings : aerobee_sim.ros.params.Settings
+    settings : aerobee_sim.interface.params.Settings
         ``publish_clock``, ``publish_tf``, ``reliable_streams``.
     sensors : aerobee_sim.sensors.suite.SensorSuite
         The core sensor models that measure each published sample (IMU, barometer, GNSS).

@@ -1,6 +1,6 @@
 """viz_node: what RViz and Foxglove draw of a flight, from sim_node's topics (in
 robot_state_publisher's place for this vehicle). Thin: the geometry is
-aerobee_sim.vehicle.outline, the URDF, markers and bookkeeping aerobee_sim.ros.description;
+aerobee_sim.vehicle.outline, the URDF, markers and bookkeeping aerobee_sim.interface.description;
 docs/ros_interface.md "viz_node" lists its interface.
 
 Subscribes ``odom`` and ``events`` (sim_node's), and ``<stage>/odom`` of every lower stage and
@@ -27,9 +27,10 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import String
 from visualization_msgs.msg import MarkerArray
 
-from aerobee_sim.ros import conversions, description, topics
-from aerobee_sim.ros.params import (SPEC_BY_NAME, Change, ParameterError, ParameterKit,
+from aerobee_sim.interface import conversions, description, topics
+from aerobee_sim.interface.params import (SPEC_BY_NAME, Change, ParameterError, ParameterKit,
                                     ParamSpec, load_scenario_file)
+from aerobee_sim.ros import markers, node_params
 from aerobee_sim.ros.qos import publisher_qos, subscriber_qos
 from aerobee_sim.ros.startup import make_executor, spin_until_signal
 
@@ -79,7 +80,7 @@ def _cross_check(values) -> None:
         raise ParameterError('earth_frame_id', 'earth, world and body frames must differ')
 
 
-#: viz_node's parameters (the kit of every node: aerobee_sim.ros.params.ParameterKit).
+#: viz_node's parameters (the kit of every node: aerobee_sim.interface.params.ParameterKit).
 VIZ = ParameterKit(SPECS, _cross_check, nan_means_unset=('latitude_deg', 'longitude_deg',
                                                          'height_m'))
 
@@ -97,7 +98,7 @@ class VizNode(Node):
 
     def __init__(self, node_name: str = 'viz_node', **kwargs: Any) -> None:
         super().__init__(node_name, **kwargs)
-        self.values = VIZ.declare(self)       # ParameterError naming a bad one
+        self.values = node_params.declare(self, VIZ)       # ParameterError naming a bad one
         v = self.values
         # Frame ids on /tf and in headers are prefixed (sim_node's rule, topics.frame_id); the
         # URDF's links are not (robot_state_publisher's convention: RViz's RobotModel takes
@@ -111,7 +112,7 @@ class VizNode(Node):
         self.view = description.FlightView(self.scenario.vehicle, v['body_frame_id'],
                                            v['trajectory_period_s'],
                                            v['trajectory_max_poses'])
-        self.markers = description.MarkerBuilder(self.view, self.frame['world'])
+        self.markers = markers.MarkerBuilder(self.view, self.frame['world'])
         latched = publisher_qos('latched')
         self.pub_description = self.create_publisher(String, 'robot_description', latched)
         self.pub_joints = self.create_publisher(JointState, 'joint_states',
@@ -141,9 +142,9 @@ class VizNode(Node):
             return
         stamp = self.get_clock().now().to_msg()
         v = self.values
-        tfs = [description.transform_msg(v['earth_frame_id'], self.frame['world'], stamp,
+        tfs = [markers.transform_msg(v['earth_frame_id'], self.frame['world'], stamp,
                                          *description.earth_to_world(*self.site))]
-        tfs += [description.transform_msg(self.frame['airframe'],
+        tfs += [markers.transform_msg(self.frame['airframe'],
                                           topics.frame_id(self._prefix, p.name), stamp,
                                           (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
                 for p in self.view.parts()]
@@ -172,7 +173,7 @@ class VizNode(Node):
             self._next_marker_t = -math.inf
             self._publish_description()
         if self.view.trajectory and self.view.trajectory[-1][0] == t_s:   # a new pose
-            self.pub_path.publish(description.path_msg(
+            self.pub_path.publish(markers.path_msg(
                 self.view, self.frame['world'], stamp))
         if t_s < self._next_marker_t - 1e-9:
             return
@@ -182,7 +183,7 @@ class VizNode(Node):
         joints.header.stamp = stamp
         self.pub_joints.publish(joints)
         if self.pub_tf is not None:
-            self.pub_tf.publish(TFMessage(transforms=[description.transform_msg(
+            self.pub_tf.publish(TFMessage(transforms=[markers.transform_msg(
                 self.frame['body'], self.frame['airframe'], stamp,
                 (x_cg, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))]))
         self.pub_markers.publish(self.markers.build(stamp, position, q_xyzw, t_s))

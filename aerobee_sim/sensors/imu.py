@@ -20,7 +20,7 @@ Each sample k gets, per axis i, a constant bias and independent Gaussian white n
 sigma is a per-sample standard deviation at the rate the IMU is sampled, not a noise density: a
 density N [unit/sqrt(Hz)] sampled at f_s [Hz] is sigma = N * sqrt(f_s). The noise is isotropic and
 zero-mean, so its distribution is the same in FRD and FLU; the biases are vectors and are given in
-FRD here (the ROS node converts its FLU parameters with ``aerobee_sim.ros.conversions``).
+FRD here (the ROS node converts its FLU parameters with ``aerobee_sim.interface.conversions``).
 
 Random stream
 -------------

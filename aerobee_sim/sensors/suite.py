@@ -1,7 +1,7 @@
 """The sensor models of one run, chosen once from their specs: IMU, barometer, GNSS receiver.
 
 A plain core object (no ROS): the ROS node builds it from its parameters
-(``aerobee_sim.ros.params.sensor_suite_spec``) and hands each published sample of the truth to
+(``aerobee_sim.interface.params.sensor_suite_spec``) and hands each published sample of the truth to
 the model of its stream; the models themselves are :mod:`aerobee_sim.sensors.imu`,
 :mod:`aerobee_sim.sensors.barometer` and :mod:`aerobee_sim.sensors.gnss`.
 """

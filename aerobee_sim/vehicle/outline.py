@@ -5,7 +5,7 @@ are drawn about.
 Stations x are metres aft of the nose tip, as in the vehicle file. Points are in core body axes
 (FRD: x along the rocket axis toward the nose, z down) with the origin at the nose tip, so a
 station x is at body x = -x; about the CG at station x_cg a point is at x_cg - x (ROS FLU is a
-half turn about x away: aerobee_sim.ros.conversions). The solids:
+half turn about x away: aerobee_sim.interface.conversions). The solids:
 
 * the nose (``vehicle.geometry.NOSE_SHAPES``): the tangent ogive of the aerodynamic model
   (``OgiveCylinder.radius_at``, [3] App. A) or a cone, as ``nose_slices`` stacked frusta;

@@ -19,8 +19,9 @@ from rclpy.parameter import Parameter  # noqa: E402
 from sensor_msgs.msg import FluidPressure, JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
-from aerobee_sim.ros import qos, topics  # noqa: E402
-from aerobee_sim.ros.params import ParameterError  # noqa: E402
+from aerobee_sim.interface import topics  # noqa: E402
+from aerobee_sim.ros import qos  # noqa: E402
+from aerobee_sim.interface.params import ParameterError  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -162,7 +163,7 @@ def test_lockstep_needs_a_vehicle_with_control_surfaces(harness, fake_factory):
 
 
 def test_lockstep_control_period_must_be_whole_publish_periods():
-    from aerobee_sim.ros.params import validate
+    from aerobee_sim.interface.params import validate
     with pytest.raises(ParameterError) as err:
         validate({'lockstep_control': True, 'control_period_s': 0.015})
     assert err.value.name == 'control_period_s'
@@ -174,7 +175,7 @@ def test_lockstep_waits_for_the_stamped_command_and_reports_a_long_wait(harness,
     """A stand-in controller (the probe) that answers late: sim_node holds at the control
     instant, reports the wait after lockstep_timeout_s (log, /diagnostics WARN), keeps waiting,
     and steps exactly one control period on per command stamped with its sim time."""
-    from aerobee_sim.ros import diagnostics
+    from aerobee_sim.interface import health
     node = harness.sim_node(real_factory, scenario=SCENARIO, real_time_factor=0.0,
                             lockstep_control=True, control_period_s=0.02,
                             lockstep_timeout_s=0.2)
@@ -189,7 +190,7 @@ def test_lockstep_waits_for_the_stamped_command_and_reports_a_long_wait(harness,
     assert node.simulator.t_s == 0.0 and len(odom) == 1         # held at t = 0
     assert node.lockstep_timeouts == 1 and node.lockstep_wait_s() > 0.2
     status = node.diagnostic_status()
-    assert status.level == bytes([diagnostics.WARN]) and 'lock-step' in status.message
+    assert status.level == bytes([health.WARN]) and 'lock-step' in status.message
     for k in range(1, 4):
         last = odom[-1].header.stamp
         pub.publish(JointState(header=odom[-1].header, position=[0.0] * 4))
@@ -198,7 +199,7 @@ def test_lockstep_waits_for_the_stamped_command_and_reports_a_long_wait(harness,
         harness.spin_for(0.1)
         assert len(odom) == 1 + 2 * k and odom[-1].header.stamp != last
         assert node.simulator.t_s == pytest.approx(0.02 * k, abs=1e-9)
-    assert node.diagnostic_status().level == bytes([diagnostics.OK])
+    assert node.diagnostic_status().level == bytes([health.OK])
 
 
 def test_lockstep_closed_loop_is_deterministic_at_any_speed(harness, real_factory, designed):
@@ -545,9 +546,9 @@ def test_autopilot_diagnostics_report_the_rejected_rate_commands(harness, design
     counted by reason with a WARN level naming the last one."""
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Vector3Stamped
-    from aerobee_sim.ros import diagnostics
+    from aerobee_sim.interface import health
     ap = _autopilot(harness, designed)
-    arrays = harness.collect(diagnostics.DIAGNOSTICS_TOPIC, DiagnosticArray,
+    arrays = harness.collect(health.DIAGNOSTICS_TOPIC, DiagnosticArray,
                              qos.subscriber_qos('diagnostics'))
     pub = harness.probe.create_publisher(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
                                          qos.publisher_qos('command'))
@@ -567,7 +568,7 @@ def test_autopilot_diagnostics_report_the_rejected_rate_commands(harness, design
                     return st
         return None
     assert harness.spin_until(
-        lambda: (st := status()) is not None and st.level == bytes([diagnostics.WARN]), 5.0)
+        lambda: (st := status()) is not None and st.level == bytes([health.WARN]), 5.0)
     st = status()
     values = {kv.key: kv.value for kv in st.values}
     assert values['engaged'] == 'false' and values['commands_sent'] == '0'
@@ -637,7 +638,7 @@ def test_rate_command_semantics_without_ros():
     ({'rate_sorce': 'imu'}, 'rate_sorce'),
 ])
 def test_autopilot_parameters_refused_naming_the_parameter(values, name):
-    from aerobee_sim.ros.params import AUTOPILOT
+    from aerobee_sim.interface.params import AUTOPILOT
     with pytest.raises(ParameterError) as info:
         AUTOPILOT.check(values)
     assert info.value.name == name and f"'{name}'" in str(info.value)
@@ -647,7 +648,7 @@ def test_autopilot_parameters_refused_naming_the_parameter(values, name):
 
 def test_autopilot_step_beside_a_scenario_programme_is_refused():
     from aerobee_sim.ros.autopilot_node import check_programme, load_controlled_scenario
-    from aerobee_sim.ros.params import AUTOPILOT
+    from aerobee_sim.interface.params import AUTOPILOT
     scenario = load_controlled_scenario('controlled_pitch_programme.yaml')
     check_programme(AUTOPILOT.check({}), scenario)
     with pytest.raises(ParameterError) as info:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import logging
-import os
 import time
 from pathlib import Path
 
@@ -23,7 +22,7 @@ launch = pytest.importorskip('launch')
 from launch.actions import GroupAction, IncludeLaunchDescription  # noqa: E402
 from launch.launch_description_sources import PythonLaunchDescriptionSource  # noqa: E402
 
-from aerobee_sim.ros import launch_args as la  # noqa: E402
+from aerobee_sim.interface import launch_args as la  # noqa: E402
 
 pytestmark = pytest.mark.ros
 

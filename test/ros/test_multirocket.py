@@ -20,8 +20,9 @@ pytest.importorskip('rclpy')
 from rosbags.rosbag2 import Reader  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
 
-from aerobee_sim.ros import diagnostics, topics  # noqa: E402
-from aerobee_sim.ros.recorder_join import ClockWatch  # noqa: E402
+from aerobee_sim.interface import topics  # noqa: E402
+from aerobee_sim.interface import health  # noqa: E402
+from aerobee_sim.interface.recorder_join import ClockWatch  # noqa: E402
 from aerobee_sim.ros.sim_publisher import HAVE_TF2_MSGS  # noqa: E402
 
 pytestmark = pytest.mark.ros
@@ -49,7 +50,7 @@ def test_frame_prefix_from_namespace_and_its_checks():
 
 
 def test_frame_prefix_and_clock_conflict_validated_naming_the_parameter():
-    from aerobee_sim.ros import params
+    from aerobee_sim.interface import params
     for name, value in (('frame_prefix', 'rocket1'), ('clock_conflict', 'ignore')):
         with pytest.raises(params.ParameterError) as err:
             params.validate({name: value})
@@ -294,7 +295,7 @@ def test_second_sim_node_publishing_clock_yields_naming_the_first(ros_context):
         assert '/rocket1/sim_node' in second.clock_conflict
         assert second.streams.pub_clock is None
         status = second.diagnostic_status()
-        assert status.level == bytes([diagnostics.ERROR]) and '/rocket1/sim_node' in status.message
+        assert status.level == bytes([health.ERROR]) and '/rocket1/sim_node' in status.message
         assert not first.clock_conflict and first.streams.pub_clock is not None
         assert first.count_publishers(topics.CLOCK_TOPIC) == 1
         assert second.flight_phase() == 'impact'        # the flight itself went on

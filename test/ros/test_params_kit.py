@@ -1,4 +1,4 @@
-"""The parameter kit (aerobee_sim.ros.params.ParameterKit) on a table of its own, and the docs'
+"""The parameter kit (aerobee_sim.interface.params.ParameterKit) on a table of its own, and the docs'
 parameter tables, which are the kits' ``describe()`` (``python test/ros/test_params_kit.py``
 rewrites them after a change of a table)."""
 import math
@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from aerobee_sim.ros import params
-from aerobee_sim.ros.params import Change, ParameterError, ParameterKit, ParamSpec
+from aerobee_sim.interface import params
+from aerobee_sim.interface.params import Change, ParameterError, ParameterKit, ParamSpec
 
 ROOT = Path(__file__).resolve().parents[2]
 #: (doc, the heading the table follows, kit)

@@ -30,7 +30,7 @@ from rosbags.typesys import Stores, get_typestore  # noqa: E402
 from aerobee_sim.results.bag import recover  # noqa: E402
 from aerobee_sim.results.rebuild import rebuild  # noqa: E402
 from aerobee_sim.results.recorder_csv import read_csv  # noqa: E402
-from aerobee_sim.ros import topics  # noqa: E402
+from aerobee_sim.interface import topics  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -483,7 +483,8 @@ def test_paced_recorder_first_ack_waits_for_its_readers_match(tmp_path, ros_cont
     from rclpy.executors import SingleThreadedExecutor
     from std_msgs.msg import Header
 
-    from aerobee_sim.ros import pacing, qos
+    from aerobee_sim.interface import pacing
+    from aerobee_sim.ros import qos
     recorder = start_recorder(tmp_path, '-p', 'pace:=true')
     node = rclpy.create_node('pace_listener', context=ros_context)
     executor = SingleThreadedExecutor(context=ros_context)

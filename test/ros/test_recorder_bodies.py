@@ -22,7 +22,7 @@ pytest.importorskip('rclpy')
 from rosbags.rosbag2 import Reader  # noqa: E402
 from rosbags.typesys import Stores, get_typestore  # noqa: E402
 
-from aerobee_sim.ros import topics  # noqa: E402
+from aerobee_sim.interface import topics  # noqa: E402
 
 # A whole 6-DOF flight to the payload's landing: about a minute of wall time.
 pytestmark = [pytest.mark.ros, pytest.mark.slow]

@@ -2,8 +2,8 @@
 import pytest
 
 pytest.importorskip('rclpy')
-from aerobee_sim.ros import topics  # noqa: E402
-from aerobee_sim.ros.recorder_join import JOINED_LATEST, ROW_WAIT, RowJoiner  # noqa: E402
+from aerobee_sim.interface import topics  # noqa: E402
+from aerobee_sim.interface.recorder_join import JOINED_LATEST, ROW_WAIT, RowJoiner  # noqa: E402
 from aerobee_sim.results.recorder_csv import COLUMN_NAMES  # noqa: E402
 
 POSE = ((1.0, 2.0, 3.0), (0.0, 0.0, 0.0, 1.0), (4.0, 0.0, 0.0), (0.1, 0.0, 0.0))

@@ -16,7 +16,7 @@ import sys
 import time
 from pathlib import Path
 
-from aerobee_sim.ros import conversions
+from aerobee_sim.interface import conversions
 from aerobee_sim.simulation.outputs import Event, Snapshot
 
 G_M_S2 = 9.80665

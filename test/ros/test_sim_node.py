@@ -16,7 +16,8 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Empty, SetBool, Trigger
 
-from aerobee_sim.ros import qos, topics
+from aerobee_sim.interface import topics
+from aerobee_sim.ros import qos
 from aerobee_sim.ros.sim_node import HAVE_TF2_MSGS, seconds_from_stamp
 
 pytestmark = pytest.mark.ros
@@ -441,7 +442,7 @@ def test_sim_node_pacing_holds_for_the_pacer_and_stays_within_its_window(harness
     acknowledges stamp 0 lets out ticks 0 ... 0.50 s (50 ticks ahead at 100 Hz) and no more;
     acknowledging 0.30 s lets the sim on to 0.80 s exactly."""
     from std_msgs.msg import Header
-    from aerobee_sim.ros.pacing import PACE_TOPIC, PACE_WINDOW_TICKS
+    from aerobee_sim.interface.pacing import PACE_TOPIC, PACE_WINDOW_TICKS
     node = harness.sim_node(fake_factory(burn_time_s=30.0), real_time_factor=0.0,
                             imu_rate_hz=0.0,
                             pace_subscribers=1)

@@ -16,7 +16,8 @@ from sensor_msgs.msg import Imu
 from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
-from aerobee_sim.ros import qos, topics
+from aerobee_sim.interface import topics
+from aerobee_sim.ros import qos
 
 pytestmark = pytest.mark.ros
 

@@ -1,6 +1,6 @@
 """sim_node's decisions without DDS: command checks (ros/commands.py), the /diagnostics status
-(ros/diagnostics.py), the one-/clock-source decision (ros/clock_guard.py), the run-time parameter
-changes and stepping settings (ros/params.py), the service table (ros/topics.py).
+(interface/health.py), the one-/clock-source decision (interface/clock_guard.py), the run-time parameter
+changes and stepping settings (interface/params.py), the service table (interface/topics.py).
 
 No node, no context: plain values in, plain values out. Frame changes are checked against the
 axis definitions (REP 103: FLU x forward, y left, z up; FRD y right, z down; ENU vs NED axes
@@ -12,8 +12,9 @@ import math
 
 import pytest
 
-from aerobee_sim.ros import commands, diagnostics, params, topics
-from aerobee_sim.ros.clock_guard import UNNAMED_CHECKS, UNNAMED_NODE, ClockGuard
+from aerobee_sim.interface import commands, params, topics
+from aerobee_sim.interface import health
+from aerobee_sim.interface.clock_guard import UNNAMED_CHECKS, UNNAMED_NODE, ClockGuard
 from aerobee_sim.simulation import realtime
 
 NAN = float('nan')
@@ -82,18 +83,18 @@ def test_limits_read_the_four_parameters():
 
 
 # --- /diagnostics -----------------------------------------------------------------------------
-def _status(achieved=1.0, new_drops=0, rejections=None, **health):
-    health.setdefault('phase', 'free')
-    health.setdefault('halted', False)
-    health.setdefault('sim_time_s', 12.5)
-    health.setdefault('real_time_factor', 1.0)
-    return diagnostics.sim_status(diagnostics.SimHealth(**health), achieved, new_drops,
-                                  rejections or diagnostics.Rejections())
+def _status(achieved=1.0, new_drops=0, rejections=None, **values):
+    values.setdefault('phase', 'free')
+    values.setdefault('halted', False)
+    values.setdefault('sim_time_s', 12.5)
+    values.setdefault('real_time_factor', 1.0)
+    return health.sim_status(health.SimHealth(**values), achieved, new_drops,
+                             rejections or health.Rejections())
 
 
 def test_sim_status_ok_carries_the_phase_and_every_key():
     level, message, values = _status()
-    assert (level, message) == (diagnostics.OK, 'free')
+    assert (level, message) == (health.OK, 'free')
     assert set(values) == {'phase', 'sim_time_s', 'requested_real_time_factor',
                            'achieved_real_time_factor', 'catch_up_dropped_s', 'catch_up_drops',
                            'rejected_commands', 'pacers', 'pace_slowest_s', 'pacers_lost',
@@ -103,69 +104,69 @@ def test_sim_status_ok_carries_the_phase_and_every_key():
 
 def test_sim_status_cannot_keep_up_only_while_running_at_a_factor():
     # Below LATE_FRACTION (0.9) of the factor asked for, or a catch-up drop: WARN.
-    assert _status(achieved=0.85)[0] == diagnostics.WARN
+    assert _status(achieved=0.85)[0] == health.WARN
     assert 'cannot keep up' in _status(achieved=0.85)[1]
-    assert _status(achieved=0.95)[0] == diagnostics.OK
-    assert _status(achieved=1.0, new_drops=1)[0] == diagnostics.WARN
+    assert _status(achieved=0.95)[0] == health.OK
+    assert _status(achieved=1.0, new_drops=1)[0] == health.WARN
     # Not while idle (paused, waiting, impact, halted), nor as fast as possible (factor 0).
     for phase in ('paused', 'waiting_for_subscribers', 'waiting_for_pacers', 'impact'):
-        assert _status(achieved=0.0, phase=phase)[0] == diagnostics.OK
-    assert _status(achieved=0.0, halted=True)[0] == diagnostics.OK
-    assert _status(achieved=0.0, real_time_factor=0.0)[0] == diagnostics.OK
+        assert _status(achieved=0.0, phase=phase)[0] == health.OK
+    assert _status(achieved=0.0, halted=True)[0] == health.OK
+    assert _status(achieved=0.0, real_time_factor=0.0)[0] == health.OK
 
 
 def test_sim_status_errors_win_over_warnings_and_the_clock_conflict_over_all():
-    rejections = diagnostics.Rejections()
+    rejections = health.Rejections()
     rejections.add('wind', 'wrong_frame', "frame_id 'map' is not the world frame 'odom'")
     level, message, _ = _status(phase='error', rejections=rejections)
-    assert level == diagnostics.ERROR and 'call reset' in message
+    assert level == health.ERROR and 'call reset' in message
     level, message, values = _status(phase='error', clock_conflict='stopped publishing /clock')
-    assert (level, message) == (diagnostics.ERROR, 'stopped publishing /clock')
+    assert (level, message) == (health.ERROR, 'stopped publishing /clock')
     assert values['clock_conflict'] == 'stopped publishing /clock'
 
 
 def test_sim_status_lockstep_pacers_and_rejections_warn_in_that_order():
-    waiting = diagnostics.LockstepHealth(waiting_for_s=2.5, wait_s=3.0, timeouts=1, timeout_s=2.0)
+    waiting = health.LockstepHealth(waiting_for_s=2.5, wait_s=3.0, timeouts=1, timeout_s=2.0)
     level, message, values = _status(lockstep=waiting, pacers_lost=('recorder',))
-    assert level == diagnostics.WARN and 'no fin_command stamped 2.500000 s' in message
+    assert level == health.WARN and 'no fin_command stamped 2.500000 s' in message
     assert values['lockstep_control'] is True and values['lockstep_timeouts'] == 1
     assert values['lockstep_waiting_for_s'] == 2.5 and values['lockstep_wait_s'] == 3.0
-    short = diagnostics.LockstepHealth(NAN, 0.0, 0, 2.0)
+    short = health.LockstepHealth(NAN, 0.0, 0, 2.0)
     level, message, values = _status(lockstep=short, pacers_lost=('recorder',), pacers=0,
                                      pacers_required=1)
-    assert level == diagnostics.WARN and message.startswith('pacer(s) recorder went silent')
+    assert level == health.WARN and message.startswith('pacer(s) recorder went silent')
     assert 'with 0 of 1' in message and values['pacers_lost'] == 'recorder'
-    rejections = diagnostics.Rejections()
+    rejections = health.Rejections()
     rejections.add('spin_command', 'not_finite', 'not finite (nan)')
     rejections.add('spin_command', 'not_finite', 'not finite (nan)')
     level, message, values = _status(rejections=rejections)
-    assert (level, message) == (diagnostics.WARN, 'rejected: spin_command: not finite (nan)')
+    assert (level, message) == (health.WARN, 'rejected: spin_command: not finite (nan)')
     assert values['rejected_commands'] == 2 and values['rejected spin_command: not_finite'] == 2
     assert 'lockstep_control' not in values
 
 
 def test_sim_diagnostics_rate_window_drops_and_period_on_a_fake_clock():
     now = [100.0]
-    diag = diagnostics.SimDiagnostics(sim_t_s=0.0, period_s=1.0, clock=lambda: now[0])
+    diag = health.SimDiagnostics(sim_t_s=0.0, period_s=1.0, clock=lambda: now[0])
     now[0] = 100.5
     assert not diag.due()
     now[0] = 100.96                     # 0.95 of the period: due (a timer firing a bit early)
     assert diag.due()
     assert not diag.due()
     now[0] = 102.0                      # 2 wall s for 1 sim s: half real time, one drop
-    health = diagnostics.SimHealth('free', False, 1.0, 1.0, catch_up_drops=3)
-    level, message, values = diag.status(health, diagnostics.Rejections())
+    sampled = health.SimHealth('free', False, 1.0, 1.0, catch_up_drops=3)
+    level, message, values = diag.status(sampled, health.Rejections())
     assert values['achieved_real_time_factor'] == pytest.approx(0.5)
-    assert level == diagnostics.WARN and 'achieved real-time factor 0.500 of 1' in message
+    assert level == health.WARN and 'achieved real-time factor 0.500 of 1' in message
     now[0] = 103.0                      # 1 sim s per wall s and no new drop: OK again
-    health = diagnostics.SimHealth('free', False, 2.0, 1.0, catch_up_drops=3)
-    assert diag.status(health, diagnostics.Rejections())[0] == diagnostics.OK
+    sampled = health.SimHealth('free', False, 2.0, 1.0, catch_up_drops=3)
+    assert diag.status(sampled, health.Rejections())[0] == health.OK
 
 
 def test_node_phase_waits_for_subscribers_unless_failed():
-    assert diagnostics.node_phase('tower', subscribers_matched=False) == 'waiting_for_subscribers'
-    assert diagnostics.node_phase('error', subscribers_matched=False) == 'error'
-    assert diagnostics.node_phase('free', subscribers_matched=True) == 'free'
+    assert health.node_phase('tower', subscribers_matched=False) == 'waiting_for_subscribers'
+    assert health.node_phase('error', subscribers_matched=False) == 'error'
+    assert health.node_phase('free', subscribers_matched=True) == 'free'
 
 
 # --- one /clock source --------------------------------------------------------------------------

@@ -10,8 +10,8 @@ import pytest
 
 from rclpy.parameter import Parameter
 
-from aerobee_sim.ros import params
-from aerobee_sim.ros.params import ParameterError
+from aerobee_sim.interface import params
+from aerobee_sim.interface.params import ParameterError
 
 pytestmark = pytest.mark.ros
 
@@ -199,7 +199,8 @@ def test_sim_node_wait_for_subscribers_holds_until_every_stream_matched(ros_cont
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
 
-    from aerobee_sim.ros import qos, topics
+    from aerobee_sim.interface import topics
+    from aerobee_sim.ros import qos
     from aerobee_sim.ros.sim_node import SimNode
 
     node = SimNode(context=ros_context, parameter_overrides=[
@@ -259,7 +260,7 @@ def test_sim_node_state_streams_reliable_by_default_best_effort_on_request(ros_c
     from rclpy.parameter import Parameter
     from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 
-    from aerobee_sim.ros import topics
+    from aerobee_sim.interface import topics
     from aerobee_sim.ros.sim_node import SimNode
 
     def run(reliable):

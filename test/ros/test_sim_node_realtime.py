@@ -20,7 +20,8 @@ from rclpy.parameter import Parameter
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
-from aerobee_sim.ros import qos, topics
+from aerobee_sim.interface import topics
+from aerobee_sim.ros import qos
 
 pytestmark = pytest.mark.ros
 
@@ -87,7 +88,7 @@ def _fly_and_kill_the_pacer(tmp_dir: str) -> None:
     """The body of the test below, run in a process of its own (see there)."""
     from rclpy.executors import SingleThreadedExecutor
 
-    from aerobee_sim.ros import diagnostics
+    from aerobee_sim.interface import health
     from test_recorder_support import make_sim_node, reap, start_recorder, wait_for_line
     context = rclpy.context.Context()
     rclpy.init(context=context)
@@ -116,7 +117,7 @@ def _fly_and_kill_the_pacer(tmp_dir: str) -> None:
         assert node.simulator.finished and node.simulator.t_s > t_kill
         status = node.diagnostic_status()
         values = {kv.key: kv.value for kv in status.values}
-        assert status.level == bytes([diagnostics.WARN]) and 'dropped' in status.message
+        assert status.level == bytes([health.WARN]) and 'dropped' in status.message
         assert values['pacers'] == '0' and values['pacers_lost'] != ''
     finally:
         reap(recorder)

@@ -15,8 +15,9 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import FluidPressure, Imu, NavSatFix, NavSatStatus
 from std_msgs.msg import Float64, String
 
-from aerobee_sim.ros import qos, topics
-from aerobee_sim.ros.params import ParameterError
+from aerobee_sim.interface import topics
+from aerobee_sim.ros import qos
+from aerobee_sim.interface.params import ParameterError
 from aerobee_sim.ros.sim_node import EXACT_VARIANCE, seconds_from_stamp
 
 SENSOR = qos.subscriber_qos('sensor', 5000)

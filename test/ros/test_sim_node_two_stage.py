@@ -9,7 +9,8 @@ from sensor_msgs.msg import NavSatFix
 from std_msgs.msg import String
 
 from aerobee_sim.paths import config_dir
-from aerobee_sim.ros import qos, topics
+from aerobee_sim.interface import topics
+from aerobee_sim.ros import qos
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

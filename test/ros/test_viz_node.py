@@ -19,7 +19,7 @@ from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
 
 from aerobee_sim.config import load_scenario  # noqa: E402
 from aerobee_sim.paths import config_dir  # noqa: E402
-from aerobee_sim.ros import conversions  # noqa: E402
+from aerobee_sim.interface import conversions  # noqa: E402
 from aerobee_sim.ros.qos import publisher_qos  # noqa: E402
 from aerobee_sim.ros.viz_node import HAVE_TF2_MSGS, VizNode  # noqa: E402
 from aerobee_sim.vehicle.outline import CgModel  # noqa: E402

@@ -2,7 +2,7 @@
 
 Each check takes the fields of one message (plain tuples and strings, so a test needs no DDS) and
 returns ``(value, '', '')`` for an acceptable command, the value in the core's frames (FRD / NED,
-through ``aerobee_sim.ros.conversions``), or ``(None, reason, detail)``: ``reason`` is the short
+through ``aerobee_sim.interface.conversions``), or ``(None, reason, detail)``: ``reason`` is the short
 name counted on /diagnostics (``not_finite``, ``above_limit``, ``wrong_frame``, and for the fin
 command ``no_control_surfaces``, ``wrong_length``, ``wrong_names``, ``wrong_stamp``), ``detail``
 the sentence logged. Whether a fin command's stamp is the one the lock-step awaits is the core
@@ -15,7 +15,7 @@ import math
 from dataclasses import dataclass
 from typing import Any, Optional, Sequence
 
-from aerobee_sim.ros import conversions
+from aerobee_sim.interface import conversions
 
 __all__ = ['Limits', 'spin_command', 'disturbance', 'wind', 'fin_command']
 

@@ -3,7 +3,7 @@
 ``StreamState`` counts one topic's messages and checks its stamps (gaps, out of order).
 ``RowJoiner`` builds one CSV row per ``odom`` sample (aerobee_sim.results.recorder_csv lists the
 columns): the odom pose and twist, the same state back in the core frames
-(``aerobee_sim.ros.conversions``), the latest sample at or before the odom stamp of each stamped
+(``aerobee_sim.interface.conversions``), the latest sample at or before the odom stamp of each stamped
 stream (IMU, static pressure, temperature, dynamic pressure: each may run at its own rate and
 arrive before or after its odom) with the stamps of the IMU and air-data samples used, and the
 latest value of each unstamped Float64 stream (sim_node publishes odom last at an instant). A row
@@ -18,8 +18,8 @@ import struct
 from collections import OrderedDict
 from typing import Callable, Sequence
 
-from aerobee_sim.ros import conversions, topics
-from aerobee_sim.ros.conversions import core_kinematics_from_ros
+from aerobee_sim.interface import conversions, topics
+from aerobee_sim.interface.conversions import core_kinematics_from_ros
 
 __all__ = ['StreamState', 'RowJoiner', 'ClockWatch', 'raw_stamp_ns', 'JOINED_STAMPED',
            'JOINED_LATEST', 'NS_PER_S', 'ROW_WAIT']
@@ -37,7 +37,7 @@ _JOIN_BUFFER = 4096      # samples kept per stamped stream while rows wait for t
 #: The air-data stream whose stamp is the row's ``air_data_t_s`` (all air/* share their instants).
 _AIR_STAMP_TOPIC = topics.DYNAMIC_PRESSURE_TOPIC
 # Odom rows kept waiting for late stamped samples before writing with gaps: the pacing window
-# (aerobee_sim.ros.pacing, 50 ticks), since reliable repairs can arrive that late on a busy machine.
+# (aerobee_sim.interface.pacing, 50 ticks), since reliable repairs can arrive that late on a busy machine.
 ROW_WAIT = 50
 GAPS_LISTED = 20       # gaps listed per topic in summary.json (all are counted)
 _GAP_FACTOR = 1.5      # a stamp step above 1.5 nominal periods is a gap

@@ -11,7 +11,7 @@ processed, after every odom sample and as a heartbeat twice a second. With param
 
 so it runs as fast as the slowest pacer, and at any ``real_time_factor`` (0 included) no reliable
 stream overflows: at most ``PACE_WINDOW_TICKS`` samples per topic are unacknowledged, fewer than
-the publishers' keep-last depth (``aerobee_sim.ros.qos.SENSOR_DEPTH``) and the recorder's queue.
+the publishers' keep-last depth (``aerobee_sim.interface.topics.SENSOR_DEPTH``) and the recorder's queue.
 A pacer silent for ``pace_timeout_s`` (default ``PACE_TIMEOUT_S``; it died) is dropped with a
 warning and sim_node runs on, paced by the pacers left or unpaced (WARN on /diagnostics), so the
 simulation cannot hang on a dead recorder. The N pacers are awaited only at the start.
@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from typing import Optional
 
-from aerobee_sim.ros.qos import SENSOR_DEPTH
+from aerobee_sim.interface.topics import SENSOR_DEPTH
 from aerobee_sim.simulation.realtime import PaceGate
 
 __all__ = ['PACE_TOPIC', 'PACE_WINDOW_TICKS', 'PACE_TIMEOUT_S', 'PACE_HEARTBEAT_S', 'PaceGate',

@@ -45,6 +45,12 @@ __all__ = [
 ]
 
 # --- topic names (relative unless ROS fixes them) -------------------------------------------------
+#: KEEP_LAST depth of the events topic (latched: a late subscriber gets every event).
+EVENTS_DEPTH = 50
+#: KEEP_LAST depth of the reliable state streams: a reliable subscriber may lag this many ticks
+#: before the publisher overwrites a sample it has not acknowledged.
+SENSOR_DEPTH = 100
+
 ODOM_TOPIC = 'odom'
 POSE_TOPIC = 'pose'
 TWIST_TOPIC = 'twist'
@@ -264,7 +270,7 @@ EVENTS_SPEC = TopicSpec(
     'One JSON object per flight event (see EVENT_NAMES and docs/ros_interface.md); '
     'reliable + transient local so a late subscriber still receives them.')
 
-#: Both nodes' 1 Hz health report (aerobee_sim.ros.diagnostics); not recorded, not in PUBLISHED.
+#: Both nodes' 1 Hz health report (aerobee_sim.interface.health); not recorded, not in PUBLISHED.
 DIAGNOSTICS_SPEC = TopicSpec(
     DIAGNOSTICS_TOPIC, 'diagnostic_msgs/msg/DiagnosticArray', 'diagnostics', '', '', True,
     'One DiagnosticStatus a second from each node (keys in docs/ros_interface.md and '

@@ -31,12 +31,12 @@ from typing import Any, Callable, Iterable, Mapping, Optional
 
 from aerobee_sim.config import (MAX_PROGRAMME_RATE_RAD_S, ConfigError, default_scenario_path,
                                 did_you_mean, load_scenario)
-from aerobee_sim.ros.topics import frame_prefix_problem
+from aerobee_sim.interface.topics import frame_prefix_problem
 
 __all__ = ['Change', 'ParamSpec', 'ParameterKit', 'Values', 'ParameterError', 'one_of',
            'not_blank', 'SPECS', 'SPEC_BY_NAME', 'SIM_NODE', 'SCENARIO_OVERRIDES', 'Settings',
            'validate', 'build_scenario', 'load_scenario_file', 'resolved_overrides',
-           'is_from_scenario', 'imu_spec', 'declare_parameters', 'read_values',
+           'is_from_scenario', 'imu_spec',
            'CLOCK_CONFLICT_ACTIONS', 'RECORDER_SPECS', 'RECORDER', 'AUTOPILOT_SPECS', 'AUTOPILOT',
            'STREAM_RATE_PARAMETERS', 'stream_rates_hz', 'stream_schedule', 'sensor_suite_spec',
            'from_scenario_names', 'resolved_updates', 'PendingChange', 'ParameterChanges',
@@ -210,62 +210,6 @@ class ParameterKit:
                          f'{s.change.value} | {s.description} |')
         return '\n'.join(lines) + '\n'
 
-    # --- ROS side (takes the node; imports rclpy only here) ---------------------------------
-    def declare(self, node: Any, defaults: Mapping[str, Any] | None = None) -> Values:
-        """Declare every parameter on ``node`` with its descriptor, refuse an override of a name
-        the node does not have, and return the checked values (``check``).
-
-        Raises
-        ------
-        ParameterError
-            For an override of the wrong type or out of range (rclpy refuses it while
-            declaring; this names the parameter and how to write the value), an unknown name, or
-            a value ``check`` refuses.
-        """
-        from rclpy.exceptions import InvalidParameterTypeException, ParameterException
-        from aerobee_sim.ros.startup import type_hint
-        for spec in self.specs:
-            default = (defaults or {}).get(spec.name, spec.default)
-            try:
-                node.declare_parameter(spec.name, default, _descriptor(spec))
-            except InvalidParameterTypeException as err:
-                raise ParameterError(spec.name, f'wrong type, expected {spec.kind} '
-                                     f'({type_hint(spec.kind)}): {err}') from err
-            except ParameterException as err:
-                rng = ('' if spec.value_range is None else
-                       f' (allowed [{spec.value_range[0]}, {spec.value_range[1]}])')
-                raise ParameterError(spec.name, f'invalid value{rng}: {err}') from err
-        # rclpy silently ignores an override it was given for an undeclared name (its own table
-        # _parameter_overrides), so a misspelt one would run with the default.
-        self.refuse_unknown(name for name in getattr(node, '_parameter_overrides', {}) or {}
-                            if not node.has_parameter(name)
-                            and not name.startswith('qos_overrides.'))
-        return self.check(self.read(node))
-
-    def read(self, node: Any) -> dict[str, Any]:
-        """Current values of every parameter of the table on ``node``."""
-        return {spec.name: node.get_parameter(spec.name).value for spec in self.specs}
-
-
-def _descriptor(spec: ParamSpec) -> Any:
-    from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
-                                    ParameterType)
-    types = {'double': ParameterType.PARAMETER_DOUBLE, 'integer': ParameterType.PARAMETER_INTEGER,
-             'bool': ParameterType.PARAMETER_BOOL, 'string': ParameterType.PARAMETER_STRING,
-             'double_array': ParameterType.PARAMETER_DOUBLE_ARRAY}
-    descriptor = ParameterDescriptor(
-        name=spec.name, type=types[spec.kind],
-        description=spec.description,
-        additional_constraints=f'change: {spec.change.value}',
-        read_only=spec.change is Change.READ_ONLY)
-    if spec.value_range is not None and spec.kind == 'double':
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=float(spec.value_range[0]), to_value=float(spec.value_range[1]), step=0.0)]
-    if spec.value_range is not None and spec.kind == 'integer':
-        descriptor.integer_range = [IntegerRange(
-            from_value=int(spec.value_range[0]), to_value=int(spec.value_range[1]), step=1)]
-    return descriptor
-
 
 # --- sim_node ----------------------------------------------------------------------------------
 #: Values of ``clock_conflict``.
@@ -317,7 +261,7 @@ SPECS: tuple[ParamSpec, ...] = (
               'warns naming the streams still short; 0 = start at once',
               value_range=(0, 1000), change=Change.READ_ONLY),
     ParamSpec('pace_subscribers', 'integer', 0,
-              "Flow control (aerobee_sim.ros.pacing): hold until this many pacers (e.g. "
+              "Flow control (aerobee_sim.interface.pacing): hold until this many pacers (e.g. "
               "recorder_node with pace:=true) have announced themselves on 'pace', then never "
               'run more than 50 ticks ahead of the slowest one, so nothing is lost at any '
               'real_time_factor (0 included); 0 = no pacing',
@@ -669,7 +613,7 @@ def imu_spec(settings: Settings) -> Any:
     they are converted here, once per accepted parameter set, with ``conversions.flu_to_frd``
     (x stays, y and z change sign). The noise stds are isotropic and need no conversion.
     """
-    from aerobee_sim.ros.conversions import flu_to_frd
+    from aerobee_sim.interface.conversions import flu_to_frd
     from aerobee_sim.sensors.imu import ImuSpec
     return ImuSpec(accel_noise_std_m_s2=settings['imu_accel_noise_std_m_s2'],
                    gyro_noise_std_rad_s=settings['imu_gyro_noise_std_rad_s'],
@@ -700,17 +644,6 @@ def sensor_suite_spec(settings: Settings) -> Any:
                       seed=settings['gnss_noise_seed']))
 
 
-
-
-def declare_parameters(node: Any) -> Settings:
-    """Declare sim_node's parameters on ``node`` (``SIM_NODE.declare``; the scenario default is
-    shown resolved, '' is accepted as "the default" too) and return the validated settings."""
-    return validate(SIM_NODE.declare(node, {'scenario': str(default_scenario_path())}))
-
-
-def read_values(node: Any) -> dict[str, Any]:
-    """Current values of every sim_node parameter on ``node``."""
-    return SIM_NODE.read(node)
 
 
 # --- sim_node's stepping settings of the parameters (no ROS) -----------------------------------

@@ -8,7 +8,7 @@ tested without ROS: an unknown argument, a scenario or params file that does not
 of the wrong type or out of range. Each error is a :class:`LaunchArgumentError` naming the
 argument; the launch reports its message on one line and ends before any node starts.
 
-Node parameters follow the nodes' own specs (``aerobee_sim.ros.params``: ranges, frames), so the
+Node parameters follow the nodes' own specs (``aerobee_sim.interface.params``: ranges, frames), so the
 launch cannot accept what sim_node would refuse. An argument left at ``''`` sets nothing: the
 node then takes the value from ``params_file``, else its own default.
 """
@@ -234,7 +234,7 @@ def parse(values: Mapping[str, str], *, namespace: str | None = None,
     v = {a.name: a.default for a in ARGUMENTS}
     v.update({k: str(x) for k, x in values.items()})
     from aerobee_sim.config import FRAMES
-    from aerobee_sim.ros.params import SPEC_BY_NAME
+    from aerobee_sim.interface.params import SPEC_BY_NAME
     ns = _namespace(v['namespace'] if namespace is None else namespace)
     params_file, content = _params_file(v['params_file'])
     scenario_text = v[scenario_name].strip() or _scenario_of_params_file(content, ns)
