@@ -58,13 +58,14 @@ def _visuals(part: Part) -> list[str]:
     for p in part.panels:
         span = conversions.frd_to_flu(p.span_direction_frd())
         roll = math.atan2(span[2], span[1])        # turns the box's y onto the span
-        x_mid = 0.5 * ((p.x_root_le_m + 0.5 * p.root_chord_m)
-                       + (p.x_tip_le_m + 0.5 * p.tip_chord_m))
-        r_mid = p.root_radius_m + 0.5 * p.span_m
-        chord = 0.5 * (p.root_chord_m + p.tip_chord_m)
+        f = p.planform
+        x_mid = 0.5 * ((f.x_root_le_m + 0.5 * f.root_chord_m)
+                       + (f.x_tip_le_m + 0.5 * f.tip_chord_m))
+        r_mid = p.root_radius_m + 0.5 * f.span_m
+        chord = 0.5 * (f.root_chord_m + f.tip_chord_m)
         out.append(f'    <visual>\n      <origin xyz="{_f(-x_mid)} {_f(r_mid * span[1])} '
                    f'{_f(r_mid * span[2])}" rpy="{_f(roll)} 0 0"/>\n      <geometry><box size='
-                   f'"{_f(chord)} {_f(p.span_m)} {_f(max(p.thickness_m, _MIN_THICKNESS_M))}"/>'
+                   f'"{_f(chord)} {_f(f.span_m)} {_f(max(f.thickness_m, _MIN_THICKNESS_M))}"/>'
                    f'</geometry>\n      <material name="{part.name}"/>\n    </visual>')
     return out
 

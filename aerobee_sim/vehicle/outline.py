@@ -52,14 +52,10 @@ class Frustum:
 
 @dataclass(frozen=True)
 class FinPanel:
-    """One trapezoidal fin panel; ``roll_deg`` is its DATCOM PHIF angle."""
+    """One trapezoidal panel of the fin set ``planform`` (its chords, span, thickness), at
+    ``root_radius_m`` from the axis; ``roll_deg`` is its DATCOM PHIF angle."""
 
-    x_root_le_m: float
-    x_tip_le_m: float
-    root_chord_m: float
-    tip_chord_m: float
-    span_m: float
-    thickness_m: float
+    planform: FinSetGeometry
     root_radius_m: float
     roll_deg: float
 
@@ -70,9 +66,10 @@ class FinPanel:
 
     def corners(self) -> tuple[tuple[float, float], ...]:
         """(station [m], distance from the axis [m]) of root LE, root TE, tip TE, tip LE."""
-        r0, r1 = self.root_radius_m, self.root_radius_m + self.span_m
-        return ((self.x_root_le_m, r0), (self.x_root_le_m + self.root_chord_m, r0),
-                (self.x_tip_le_m + self.tip_chord_m, r1), (self.x_tip_le_m, r1))
+        f = self.planform
+        r0, r1 = self.root_radius_m, self.root_radius_m + f.span_m
+        return ((f.x_root_le_m, r0), (f.x_root_le_m + f.root_chord_m, r0),
+                (f.x_tip_le_m + f.tip_chord_m, r1), (f.x_tip_le_m, r1))
 
 
 @dataclass(frozen=True)
@@ -131,10 +128,7 @@ def _nose_radius(body: Body, x: np.ndarray) -> np.ndarray:
 
 def _fin_panels(fins: FinSetGeometry, radius_at) -> tuple[FinPanel, ...]:
     r0 = float(radius_at(fins.x_root_le_m))
-    return tuple(FinPanel(x_root_le_m=fins.x_root_le_m, x_tip_le_m=fins.x_tip_le_m,
-                          root_chord_m=fins.root_chord_m, tip_chord_m=fins.tip_chord_m,
-                          span_m=fins.span_m, thickness_m=fins.thickness_m, root_radius_m=r0,
-                          roll_deg=a) for a in fins.roll_angles_deg)
+    return tuple(FinPanel(fins, r0, a) for a in fins.roll_angles_deg)
 
 
 def vehicle_outline(vehicle: Any, nose_slices: int = 16) -> Outline:
@@ -215,7 +209,7 @@ def triangles(part: Part, segments: int = 24) -> np.ndarray:
     for p in part.panels:
         span = np.array(p.span_direction_frd())
         normal = np.cross([1.0, 0.0, 0.0], span)       # unit: span is perpendicular to x
-        half = 0.5 * max(p.thickness_m, 1e-3) * normal
+        half = 0.5 * max(p.planform.thickness_m, 1e-3) * normal
         quad = np.array([[-x, 0.0, 0.0] + r * span for x, r in p.corners()])
         up, down = quad + half, quad - half
         # Wound so that every normal points out of the plate (counter-clockwise seen from out).
