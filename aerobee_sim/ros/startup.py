@@ -106,6 +106,11 @@ def make_executor(kind: str = 'events', context: Any = None) -> Any:
     return SingleThreadedExecutor(context=context)
 
 
+class _StopWhileStarting(BaseException):
+    """SIGINT / SIGTERM during ``build``: a BaseException, so no ``except Exception`` in the
+    loading code swallows it."""
+
+
 def spin_until_signal(prog: str, args: Optional[Sequence[str]], build, refusals,
                       finish=None) -> int:
     """The life of an executable: init (refusing an unparsable command line), ``build()`` ->
@@ -120,7 +125,8 @@ def spin_until_signal(prog: str, args: Optional[Sequence[str]], build, refusals,
     <type>: <why>`` and returns 1. ``finish(node, reason)``, if given, runs last before the node
     is destroyed, ``reason`` 'shutdown' or 'error' (recorder_node closes its files there); an
     exception from it prints ``<prog>: failed while finishing: ...`` and returns 1.
-    SIGINT and SIGTERM only raise a flag that the spin loop reads between callbacks: rclpy's own
+    SIGINT or SIGTERM during ``build`` (a scenario still loading) stops at once with status 0:
+    there is nothing to finish yet. After it, SIGINT and SIGTERM only raise a flag that the spin loop reads between callbacks: rclpy's own
     handlers (and Python's KeyboardInterrupt) would stop the node inside a callback (the
     recorder between the bag write and the CSV row of one message) and print a traceback for a
     normal stop. A bounded spin_once loop rather than spin(): rclpy 7.1's EventsExecutor.spin()
@@ -134,10 +140,12 @@ def spin_until_signal(prog: str, args: Optional[Sequence[str]], build, refusals,
     refused = init_or_refuse(prog, args, signal_handler_options=SignalHandlerOptions.NO)
     if refused is not None:
         return refused
-    stop: dict[str, Any] = {'signal': None}
+    stop: dict[str, Any] = {'signal': None, 'building': True}
 
     def _request_stop(signum, _frame):
         stop['signal'] = signum
+        if stop['building']:        # nothing to finish yet: stop now, not after loading
+            raise _StopWhileStarting(signum)
     previous = {sig: signal.signal(sig, _request_stop) for sig in (signal.SIGINT, signal.SIGTERM)}
     status = 0
     try:
@@ -146,6 +154,12 @@ def spin_until_signal(prog: str, args: Optional[Sequence[str]], build, refusals,
         except refusals as err:
             print(f'{prog}: refusing to start: {err}', file=sys.stderr, flush=True)
             return EXIT_REFUSED
+        except _StopWhileStarting as err:
+            print(f'{prog}: stopped while starting ({signal.Signals(err.args[0]).name})',
+                  file=sys.stderr, flush=True)
+            return 0
+        finally:
+            stop['building'] = False
         try:
             executor.add_node(node)
             while rclpy.ok() and stop['signal'] is None \
