@@ -44,7 +44,7 @@ class ClockGuard:
     def others(self, count: int, nodes: Sequence[str], own: str) -> list[str]:
         """The nodes other than ``own`` (this node's fully qualified name) publishing ``/clock``,
         given the graph's publisher ``count`` and the named publishers' ``nodes`` (one per
-        endpoint; the caller may skip the names when ``count`` <= 1). None while this node does
+        endpoint; the caller may skip them unless :meth:`needs_names`). None while this node does
         not publish it: it is no source then."""
         if not self.publishing or count <= 1:
             return []
@@ -55,6 +55,11 @@ class ClockGuard:
             self._unnamed_checks += 1       # name it at a later check
             return []
         return sorted(nodes) or [UNNAMED_NODE]
+
+    def needs_names(self, count: int) -> bool:
+        """Whether :meth:`others` reads the publishers' node names at a graph ``count`` (the
+        caller may skip the look-up otherwise)."""
+        return self.publishing and count > 1
 
     def startup_refusal(self, others: Sequence[str]) -> Optional[str]:
         """Why the node refuses to start (``stop`` with another publisher already there), or
