@@ -10,18 +10,26 @@ latest value of each unstamped Float64 stream (sim_node publishes odom last at a
 waits for its stamped partners for up to ``ROW_WAIT`` (50) odom samples, then is written with
 what it has, counted as join mismatches. recorder_node (aerobee_sim.ros.recorder_node) feeds it
 decoded values and gives it the function that writes a row.
+
+The recorder's side of the graph, also without ROS: ``ClockWatch`` (/clock's sources and steps
+back) and ``ReaderMatches`` (per topic the publishers its reader matched, the best-effort
+adaptation of ``stream_reliability`` 'auto', and the readers-matched gate of a pacing recorder's
+first acknowledgement). recorder_node feeds them the DDS statuses and logs what they return.
 """
 from __future__ import annotations
 
 import math
 import struct
+import time
 from collections import OrderedDict
-from typing import Callable, Sequence
+from typing import Callable, Mapping, Sequence
 
 from aerobee_sim.interface import conversions, topics
 from aerobee_sim.interface.conversions import core_kinematics_from_ros
+from aerobee_sim.interface.pacing import MATCH_WAIT_S
+from aerobee_sim.simulation.realtime import Throttle
 
-__all__ = ['StreamState', 'RowJoiner', 'ClockWatch', 'raw_stamp_ns', 'JOINED_STAMPED',
+__all__ = ['StreamState', 'RowJoiner', 'ClockWatch', 'ReaderMatches', 'raw_stamp_ns', 'JOINED_STAMPED',
            'JOINED_LATEST', 'NS_PER_S', 'ROW_WAIT']
 
 NS_PER_S = 1_000_000_000
@@ -76,6 +84,27 @@ class ClockWatch:
         self.largest_step_back_ns = max(self.largest_step_back_ns, last - clock_ns)
         return True
 
+    def publishers_warning(self, count: int, nodes=()) -> str | None:
+        """``publishers``, and the warning of a new maximum above one (None otherwise)."""
+        if not self.publishers(count, nodes):
+            return None
+        return (f'/clock has {self.publishers_max} publishers '
+                f"({', '.join(sorted(self.publisher_nodes)) or 'nodes not known yet'}): "
+                'sim time from more than one source jumps between them (flagged in '
+                'summary.json clock)')
+
+    def tick_warning(self, clock_ns: int) -> str | None:
+        """``tick``, and the warning of a step back (None otherwise); the caller throttles the
+        later ones (docs/recorder.md: the first at once, the others at most every 5 s)."""
+        if not self.tick(clock_ns):
+            return None
+        back = self.largest_step_back_ns / NS_PER_S
+        if self.backward_steps == 1:
+            return (f'/clock went backwards by {back:.6f} s: more than one source of sim time? '
+                    '(counted in summary.json clock)')
+        return (f'/clock went backwards {self.backward_steps} times (largest step back '
+                f'{back:.6f} s)')
+
     def as_dict(self) -> dict:
         """The summary's ``clock`` entry (docs/recorder.md)."""
         return {'publishers_max': self.publishers_max,
@@ -83,6 +112,133 @@ class ClockWatch:
                 'backward_steps': self.backward_steps,
                 'largest_step_back_s': self.largest_step_back_ns / NS_PER_S,
                 'single_source': self.publishers_max <= 1 and self.backward_steps == 0}
+
+
+class ReaderMatches:
+    """The recorder's readers as their DDS statuses report them, and the decisions on them.
+
+    * ``matched``: per topic, the publishers its reader is matched with now (the reader's own
+      status: a volatile reliable reader takes a writer's samples only from its match on);
+    * ``stream_reliability`` 'auto': a state stream or /clock whose reliable reader meets a
+      best-effort writer before it has matched or received anything is subscribed again best
+      effort (``take_resubscribe``, as ``ros2 bag record`` adapts); beside a reliable writer being
+      recorded it is only warned about. 'reliable': warned about; 'best_effort': asked from the
+      start on the state streams;
+    * ``readers_matched``: a pacing recorder's first acknowledgement (which lets sim_node start)
+      waits until every reader has matched as many writers as the graph shows on its topic, and
+      for the run description where one is published; at most ``wait_s`` after the odom reader
+      matched (``short``: the topics left unmatched then).
+
+    Parameters
+    ----------
+    stream_reliability : str
+        The parameter: 'auto', 'reliable' or 'best_effort'.
+    specs, bag_names : mapping
+        Spec name -> TopicSpec / fully qualified name of every topic recorded (shared with the
+        recorder, which adds the bodies).
+    """
+
+    def __init__(self, stream_reliability: str, specs: Mapping[str, topics.TopicSpec],
+                 bag_names: Mapping[str, str], wait_s: float = MATCH_WAIT_S,
+                 monotonic: Callable[[], float] = time.monotonic) -> None:
+        self.stream_reliability = stream_reliability
+        self.specs, self.bag_names = specs, bag_names
+        self.wait_s = wait_s
+        self._monotonic = monotonic
+        self.matched: dict[str, int] = {}
+        #: spec names whose reliable reader met a best-effort writer ('auto': subscribed again).
+        self.best_effort_streams: set[str] = set()
+        self.to_resubscribe: set[str] = set()
+        self.ready = False
+        self.short: list[str] = []
+        self._odom_matched_at: float | None = None
+        self._tokens: dict[str, object] = {}
+        # One line per kind of warning every 10 s (a graph keeps reporting the same mismatch).
+        self._throttle = Throttle(10.0, monotonic)
+
+    def best_effort(self, name: str) -> bool:
+        """Whether the subscription of ``name`` is best effort: asked for or adapted to."""
+        return name in self.best_effort_streams or (
+            self.stream_reliability == 'best_effort' and self.specs[name].qos == 'sensor')
+
+    def reliability(self, names) -> dict[str, str]:
+        """Spec name -> the reliability its subscription has now, for ``names``."""
+        return {name: 'best_effort' if self.best_effort(name) else 'reliable' for name in names}
+
+    def subscribed(self, name: str) -> object:
+        """A new subscription of ``name``: its token (a status still queued for the one it
+        replaced carries the old token and is ignored)."""
+        token = self._tokens[name] = object()
+        return token
+
+    def current(self, name: str, token: object) -> bool:
+        """Whether ``token`` is that of the subscription of ``name`` now."""
+        return self._tokens.get(name) is token
+
+    def on_matched(self, name: str, count: int) -> bool:
+        """A matched status: ``count`` publishers now; True at the reader's first match."""
+        first = name not in self.matched and count > 0
+        self.matched[name] = count
+        return first
+
+    def on_incompatible(self, name: str, received: int) -> str | None:
+        """An incompatible-QoS status, ``received`` messages recorded so far: the warning to log,
+        or None (to subscribe again best effort, or the same warning within 10 s)."""
+        where = self.bag_names.get(name, name)
+        if (self.stream_reliability == 'auto' and self.specs[name].qos in ('sensor', 'clock')
+                and name not in self.best_effort_streams):
+            if self.matched.get(name, 0) == 0 and received == 0:
+                self.to_resubscribe.add(name)
+                return None
+            # A reliable writer is being recorded: a second, best-effort one is not worth
+            # re-subscribing the stream (and losing what is in flight) for.
+            if self._throttle.allow('beside') is None:
+                return None
+            return (f'{where}: a best-effort publisher appeared beside the reliable one this '
+                    'stream records; it is not recorded')
+        if self._throttle.allow('incompatible') is None:
+            return None
+        return (f'{where}: a publisher offers a QoS this subscription cannot match (best '
+                'effort?); nothing of it is recorded. Start the recorder with -p '
+                'stream_reliability:=auto (or best_effort) for a sim_node with '
+                'reliable_streams:=false')
+
+    def take_resubscribe(self) -> list[str]:
+        """The streams to subscribe again best effort now (sorted), marked so."""
+        names = sorted(self.to_resubscribe)
+        self.to_resubscribe.clear()
+        for name in names:
+            self.matched.pop(name, None)
+            self.best_effort_streams.add(name)
+        return names
+
+    def readers_matched(self, graph_counts: Callable[[], Mapping[str, int]],
+                        run_info_known: bool) -> bool:
+        """Whether a pacing recorder may acknowledge (class doc), given the graph's publisher
+        count of each subscribed topic (asked only once the odom reader matched) and whether the
+        run description has arrived."""
+        if self.ready:
+            return True
+        if self.matched.get(topics.ODOM_TOPIC, 0) < 1:
+            return False
+        now = self._monotonic()
+        if self._odom_matched_at is None:
+            self._odom_matched_at = now
+        waiting = now - self._odom_matched_at < self.wait_s
+        counts = graph_counts()
+        # The run description names the separated bodies, whose odom must be subscribed (and
+        # matched, below) before the flight starts: wait for it where sim_node publishes one.
+        if (not run_info_known and counts.get(topics.RUN_INFO_TOPIC, 0) > 0 and waiting):
+            return False
+        # run_info is latched (a late match still gets it); /clock and /tf are optional.
+        unmatched = [self.bag_names[name] for name, n in counts.items()
+                     if self.matched.get(name, 0) < max(n, 0 if name in topics.OPTIONAL
+                                                       or name == topics.RUN_INFO_TOPIC else 1)]
+        if unmatched and waiting:
+            return False
+        # An incompatible QoS (already warned) never matches: pace what does match.
+        self.ready, self.short = True, unmatched
+        return True
 
 
 class StreamState:

@@ -19,11 +19,19 @@ from typing import Sequence
 
 from aerobee_sim.results.bag import _typestore
 from aerobee_sim.results.recorder_csv import CsvWriter
+from aerobee_sim.results.recorder_feed import (BODY, EVENT, FIX, LATEST, ODOM, RUN_INFO, STAMP,
+                                               STAMPED, feed, feed_odom, stamped_values,
+                                               topic_kind)
 from aerobee_sim.results.recording import Recording, fix_altitude_at, write_summary
 from aerobee_sim.interface import topics
-from aerobee_sim.interface.recorder_join import JOINED_LATEST, JOINED_STAMPED, raw_stamp_ns, stamp_ns
+from aerobee_sim.interface.recorder_join import raw_stamp_ns
 
-__all__ = ['rebuild', 'fix_altitude_at', 'bag_namespace', 'body_topics', 'RebuildError']
+__all__ = ['rebuild', 'fix_altitude_at', 'bag_namespace', 'body_topics', 'RebuildError',
+           'feed_odom', 'stamped_values']
+
+
+#: The topic kinds deserialised (the others, /clock and /tf, are in the bag only).
+_DECODED = frozenset({ODOM, STAMPED, LATEST, FIX, BODY, EVENT, RUN_INFO})
 
 
 class RebuildError(ValueError):
@@ -65,28 +73,6 @@ def body_topics(connections: Sequence[tuple[str, str]], prefix: str) -> dict[str
         if body and '/' not in body and suffix == topics.BODY_ODOM_SUFFIX:
             out[topic] = body
     return out
-
-
-def stamped_values(name: str, msg) -> tuple:
-    """The CSV values of a message of a stamped joined stream (IMU, pressure, temperature)."""
-    if name == topics.IMU_TOPIC:
-        a, w = msg.linear_acceleration, msg.angular_velocity
-        return (a.x, a.y, a.z, w.x, w.y, w.z)
-    if name == topics.TEMPERATURE_TOPIC:
-        return (msg.temperature,)
-    return (msg.fluid_pressure,)
-
-
-def feed_odom(recording: Recording, msg) -> int:
-    """An nav_msgs/Odometry (rclpy or rosbags) into ``recording``; returns its stamp [ns]."""
-    stamp = stamp_ns(msg.header)
-    pose, twist = msg.pose.pose, msg.twist.twist
-    recording.odom(stamp, (pose.position.x, pose.position.y, pose.position.z),
-                   (pose.orientation.x, pose.orientation.y, pose.orientation.z,
-                    pose.orientation.w),
-                   (twist.linear.x, twist.linear.y, twist.linear.z),
-                   (twist.angular.x, twist.angular.y, twist.angular.z))
-    return stamp
 
 
 def _known_scenario(bag: Path) -> str | None:
@@ -151,35 +137,27 @@ def rebuild(bag: Path, out_dir: Path | None = None, scenario: str | None = None,
         for body in bodies.values():
             recording.add_body(body)
         types = {}
-        decoded = {topics.ODOM_TOPIC, topics.NAVSAT_TOPIC, topics.EVENTS_TOPIC,
-                   topics.RUN_INFO_TOPIC, *JOINED_STAMPED, *JOINED_LATEST, *body_of}
         stamped = {spec.name for spec in topics.RECORDED if spec.stamped}
+        kinds = {name: topic_kind(name, body_of.get(name), name in stamped)
+                 for name in by_topic.values()}
         for connection, _log_time, raw in reader.messages(connections=connections):
             name = by_topic[connection.topic]
             types[name] = connection.msgtype
             recording.received(name)
+            kind = kinds[name]
             try:
-                if name not in decoded:
-                    if name in stamped:         # pose, twist...: counted and gap-checked only
-                        recording.stamp(name, raw_stamp_ns(raw))
+                if kind == STAMP:               # pose, twist...: counted and gap-checked only
+                    recording.stamp(name, raw_stamp_ns(raw))
+                    continue
+                if kind not in _DECODED:
                     continue
                 msg = store.deserialize_cdr(raw, connection.msgtype)
-                if name == topics.EVENTS_TOPIC:
+                if kind == EVENT:
                     recording.event(msg.data)
-                elif name == topics.RUN_INFO_TOPIC:
+                elif kind == RUN_INFO:
                     recording.run_info_text(msg.data)
-                elif name in JOINED_LATEST:
-                    recording.latest(name, msg.data)
-                elif name == topics.ODOM_TOPIC:
-                    feed_odom(recording, msg)
-                elif name in JOINED_STAMPED:
-                    recording.stamped(name, stamp_ns(msg.header), stamped_values(name, msg))
-                elif name == topics.NAVSAT_TOPIC:
-                    recording.fix(stamp_ns(msg.header), msg.status.status, msg.altitude)
-                elif name in body_of:
-                    p, v = msg.pose.pose.position, msg.twist.twist.linear
-                    recording.body_odom(body_of[name], stamp_ns(msg.header), (p.x, p.y, p.z),
-                                        (v.x, v.y, v.z))
+                else:
+                    feed(recording, kind, name, msg, body_of.get(name))
             except Exception:  # noqa: BLE001 - one bad message must not stop the rebuild
                 recording.decode_error(name)
         recording.finish()

@@ -13,6 +13,8 @@ everything it writes is decided here, testable without DDS:
   sim_node's published counts: the last landing, ``payload_impact`` on a recovery flight, or
   ``error``; :meth:`Recording.is_final`), once every message sim_node says it published has
   arrived or ``impact_grace_s`` has passed; at once after a write error (a full disk);
+* its ``/diagnostics`` status (:meth:`RunRecorder.status`) and progress line
+  (:meth:`RunRecorder.progress`);
 * :meth:`RunRecorder.finalize` closes the files (the run description in the bag's metadata),
   draws the plots and writes summary.json through :meth:`Recording.summary`, the function
   ``summarize`` uses too.
@@ -30,7 +32,7 @@ from aerobee_sim.results.recorder_csv import row_as_dict
 from aerobee_sim.results.recording import Recording, write_summary
 from aerobee_sim.results.run_files import RunFiles
 from aerobee_sim.results.run_info import CUSTOM_DATA_KEY, encode_run_info
-from aerobee_sim.interface import topics
+from aerobee_sim.interface import health, topics
 from aerobee_sim.interface.recorder_join import ClockWatch
 
 __all__ = ['RunRecorder']
@@ -232,6 +234,40 @@ class RunRecorder:
                 f"height {row['pos_z_enu_m'] / 1000.0:7.3f} km  speed {speed:7.1f} m/s  "
                 f"Mach {'n/a' if mach is None else format(mach, '5.2f')}  "
                 f'{recorded} messages recorded')
+
+    def progress(self) -> str | None:
+        """The progress line to print now (None once finalised)."""
+        return None if self.finalized else self.progress_line()
+
+    def status(self, publishers_matched: Mapping[str, int]) -> tuple[int, str, dict]:
+        """The /diagnostics status now (docs/recorder.md): level, message and values (per
+        topic received, dropped and its reader's ``publishers_matched``; bytes; /clock)."""
+        sizes = self.bytes_written()
+        dropped = self.dropped()
+        values: dict = {
+            'run_dir': str(self.run_dir),
+            'messages_received': sum(s.received for s in self.recording.streams.values()),
+            'bytes_written': sizes['bag_bytes'] + sizes['csv_bytes'], **sizes,
+            'csv_rows': self.files.rows_written,
+            'dropped_from': 'stamp gaps' if self.published is None else 'published counts'}
+        for name, state in self.recording.streams.items():
+            values[f'{self.bag_names[name]} received'] = state.received
+            values[f'{self.bag_names[name]} dropped'] = dropped[name]
+            values[f'{self.bag_names[name]} publishers matched'] = publishers_matched.get(name, 0)
+        total = values['messages_dropped'] = sum(dropped.values())
+        clock = self.clock
+        values['clock publishers max'] = clock.publishers_max
+        values['clock backward steps'] = clock.backward_steps
+        level = health.WARN if total else health.OK
+        message = (f'{total} messages dropped' if total else
+                   ('finished' if self.finalized else 'recording'))
+        if clock.publishers_max > 1 or clock.backward_steps:
+            level = health.WARN
+            message = (f'/clock: {clock.publishers_max} publishers seen, '
+                       f'{clock.backward_steps} steps back; ' + message)
+        if self.files.write_error:
+            level, message = health.ERROR, self.files.write_error
+        return level, message, values
 
     # --- the end ------------------------------------------------------------------------------
     def finalize(self, reason: str, reliability: Mapping[str, str] | None = None,
