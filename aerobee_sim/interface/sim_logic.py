@@ -1,6 +1,6 @@
 """What sim_node does with a command, a service call, a parameter change, without ROS.
 
-``SimSession`` owns the run: the settings, the scenario and the core simulator it flies, the core
+``SimLogic`` owns the run: the settings, the scenario and the core simulator it flies, the core
 real-time stepper, the sensor models, the command limits and rejections, the start-up gates and
 the one-/clock-source guard. The node (``aerobee_sim.ros.sim_node``) turns messages into the
 plain values these methods take and publishes what they decide; a test drives them with fakes.
@@ -21,7 +21,7 @@ from aerobee_sim.interface import commands, conversions, health, pacing, params,
 from aerobee_sim.interface.clock_guard import ClockGuard
 from aerobee_sim.interface.params import ParameterError
 
-__all__ = ['SimSession', 'Applied', 'default_simulator_factory', 'REBUILT']
+__all__ = ['SimLogic', 'Applied', 'default_simulator_factory', 'REBUILT']
 
 #: Logged when a NOT_IN_FLIGHT change has rebuilt the simulator.
 REBUILT = 'parameters changed: simulator rebuilt at t = 0, on the tower (launch service to ignite)'
@@ -42,7 +42,7 @@ class Applied:
     tick_period_s: Optional[float]
 
 
-class SimSession:
+class SimLogic:
     """The run of one sim_node: validated ``settings`` (``params.validate``),
     ``factory(scenario, auto_launch)`` building the simulator, the node's ``logger`` and
     ``namespace``; ``clock`` is the wall clock [s] (tests pass a fake). Raises
@@ -67,7 +67,7 @@ class SimSession:
         self.frames: tuple[str, str, str] = tuple(
             topics.frame_id(self.frame_prefix, settings[n])
             for n in ('world_frame_id', 'body_frame_id', 'imu_frame_id'))
-        self.rejections = health.Rejections()
+        self.rejections = health.Rejections(clock=clock)   # throttled on the wall clock given
         self.fin_commands = 0          # accepted fin_command messages
         #: Why the node must end (clock_conflict 'stop'); '' while it runs on.
         self.exit_reason = ''
@@ -104,6 +104,10 @@ class SimSession:
             self.sim, s, output, pace_window_ticks, lockstep_what,
             # The spent top stage after the payload separation is the body odom carries on.
             lambda sim, body: body.name not in self.streams.pub_bodies)
+        # One wall clock: the lock-step wait, the pacers' acknowledgements and the status are
+        # read with ``clock`` (lockstep_wait_s, pace_ack, status), so the stepper runs on it too.
+        self.stepper.clock = self.clock
+        self.stepper.reanchor()
         self.apply_runtime_settings(s)
         self.diag = health.SimDiagnostics(self.sim.t_s, 1.0 / float(s['diagnostics_rate_hz']),
                                           self.clock)
