@@ -1,13 +1,14 @@
 """The rate autopilot in lock-step with a stepping simulation, fed sample by sample (no ROS).
 
-``LockstepSession`` takes the published state as plain samples (stamps in integer nanoseconds
+``LockstepControl`` takes the published state as plain samples (stamps in integer nanoseconds
 of sim time, vectors in body FRD) and decides what autopilot_node sends on ``fin_command``:
 
 * a control instant is an odom stamp within ``INSTANT_TOL`` of a period of k *
   ``period_s``;
 * its command is computed once every input of that instant is in: the dynamic pressure of the
-  same stamp, a Mach sample of the same tick (one per odom sample) and, with rates from the IMU,
-  the gyro of the same stamp; then it is consumed (:meth:`LockstepSession.command`);
+  same stamp, the Mach sample of the same air-data tick (sim_node publishes one Mach with each
+  dynamic pressure; the air data may run slower than odom) and, with rates from the IMU, the
+  gyro of the same stamp; then it is consumed (:meth:`LockstepControl.command`);
 * the controller flies from the first instant with t >= ``engage_time_s`` after ``tower_clear``
   (zero panels before, as ``closed_loop.fly``);
 * time going back on the odom or imu stream is a reset of the simulation: everything starts
@@ -31,7 +32,7 @@ from aerobee_sim.control.navigation import (RollIntegrator, body_frd_to_nonrolli
                                             earth_relative_rate)
 
 __all__ = ['INSTANT_TOL', 'is_control_instant', 'RateCommands', 'RateStep', 'Command',
-           'LockstepSession']
+           'LockstepControl']
 
 Vec3 = tuple[float, float, float]
 Rates = tuple[float, float]
@@ -84,7 +85,7 @@ class RateStep:
 @dataclass(frozen=True)
 class Command:
     """What to send for one control instant: the panel deflections [rad] stamped ``stamp_ns``;
-    ``record`` the controller's inputs and outputs (``LockstepSession.last``); ``engaged_now``
+    ``record`` the controller's inputs and outputs (``LockstepControl.last``); ``engaged_now``
     True at the instant the autopilot engaged."""
 
     stamp_ns: int
@@ -94,7 +95,7 @@ class Command:
     engaged_now: bool
 
 
-class LockstepSession:
+class LockstepControl:
     """See the module docstring. ``autopilot``: ``update(x_sp, rates, mach, qbar, dt) ->
     (delta_pitch, delta_yaw)`` and ``reset()`` (``ScheduledAutopilot``); ``actuators``:
     ``step(panels, dt)``, ``saturated``, ``reset()`` (``Actuators``); ``mix(d_pitch, d_yaw,
@@ -114,8 +115,9 @@ class LockstepSession:
         self.last: dict = {}
         #: every command sent (the dicts of ``last``), for tests and tools
         self.history: collections.deque = collections.deque(maxlen=history)
-        # one Mach and one odom sample per tick: a Mach count behind the odom's is not in yet
-        self._odom_seq = self._mach_seq = 0     # run on across resets
+        # one Mach with each dynamic pressure (the same air-data tick): a Mach count behind the
+        # qbar's is not in yet. Not per odom sample: air data may be published at a lower rate.
+        self._qbar_seq = self._mach_seq = 0     # run on across resets
         self._mach = math.nan
         self._qbar: tuple[int, float] = (-1, math.nan)
         self._odom: Optional[tuple] = None      # (stamp, t, v_frd, w_frd, roll) awaiting
@@ -127,6 +129,7 @@ class LockstepSession:
 
     def _clear(self) -> None:
         self._roll = RollIntegrator()
+        self._odom = None       # an instant of the run before a reset is not commanded
         self._imu: tuple[int, Vec3, float] = (-1, (math.nan,) * 3, math.nan)
         self._last_t: dict = {'odom': None, 'imu': None}
 
@@ -141,6 +144,7 @@ class LockstepSession:
 
     def on_qbar(self, stamp_ns: int, qbar_pa: float) -> None:
         self._qbar = (stamp_ns, float(qbar_pa))
+        self._qbar_seq += 1
 
     def on_imu(self, stamp_ns: int, gyro_frd: Sequence[float],
                q_ned_from_frd: Sequence[float]) -> None:
@@ -156,7 +160,6 @@ class LockstepSession:
         self._check_reset('odom', t)
         if not self.rates_from_imu:
             self._roll.add(t, float(w_frd[0]))
-        self._odom_seq += 1
         if is_control_instant(t, self.period_s):
             self._odom = (stamp_ns, t, tuple(v_frd), tuple(w_frd), self._roll.roll_rad)
 
@@ -191,7 +194,7 @@ class LockstepSession:
         if self._odom is None:
             return False
         stamp = self._odom[0]
-        if self._qbar[0] != stamp or self._mach_seq < self._odom_seq:
+        if self._qbar[0] != stamp or self._mach_seq < self._qbar_seq:
             return False
         return not self.rates_from_imu or self._imu[0] == stamp
 

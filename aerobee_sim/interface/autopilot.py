@@ -1,5 +1,5 @@
 """autopilot_node's rules without ROS: the scenario it flies, the parameter step beside a
-programme, the check of a ``rate_command`` message, its lock-step session and its status on
+programme, the check of a ``rate_command`` message, its lock-step logic and its status on
 /diagnostics (docs/ros_interface.md, "autopilot_node"; docs/control.md, "The ROS side").
 """
 from __future__ import annotations
@@ -7,12 +7,12 @@ from __future__ import annotations
 import math
 from typing import Any, Optional
 
-from aerobee_sim.control.lockstep import LockstepSession, RateStep
+from aerobee_sim.control.lockstep import LockstepControl, RateStep
 from aerobee_sim.interface import conversions, health, params
 from aerobee_sim.interface.params import ParameterError
 
 __all__ = ['check_programme', 'rate_command_from_flu', 'load_controlled_scenario',
-           'make_session', 'status']
+           'make_lockstep', 'status']
 
 
 def check_programme(settings: params.Values, scenario: Any) -> None:
@@ -65,31 +65,31 @@ def load_controlled_scenario(text: str) -> Any:
     return scenario
 
 
-def make_session(settings: params.Values, scenario: Any, model: Any,
-                 points: list) -> LockstepSession:
-    """The lock-step session of checked ``AUTOPILOT`` values: the schedule of ``points`` on the
+def make_lockstep(settings: params.Values, scenario: Any, model: Any,
+                 points: list) -> LockstepControl:
+    """The lock-step logic of checked ``AUTOPILOT`` values: the schedule of ``points`` on the
     flight model ``model`` (``closed_loop.design_for``) and the scenario's actuators."""
     from aerobee_sim.control.autopilot import Actuators, ScheduledAutopilot
     from aerobee_sim.control.navigation import earth_rate_site_ned
     from aerobee_sim.earth import earth_of
     s = settings
     earth_rate = (earth_rate_site_ned(earth_of(scenario)) if s.rate_source == 'imu' else None)
-    return LockstepSession(
+    return LockstepControl(
         ScheduledAutopilot(points), Actuators.of(scenario.vehicle.top.control, model.n_panels),
         model.control.mix, model.n_panels, s.control_period_s, s.engage_time_s,
         RateStep(s.rate_command_time_s, s.pitch_rate_command_rad_s, s.yaw_rate_command_rad_s),
         scenario.rate_programme, earth_rate)
 
 
-def status(session: LockstepSession, rejections: health.Rejections, rate_source: str
+def status(logic: LockstepControl, rejections: health.Rejections, rate_source: str
            ) -> tuple[int, str, dict[str, Any]]:
     """(level, message, values) of autopilot_node's status: engaged or not, commands sent, the
     rate source, the last command, the rejected rate commands by reason (WARN once there is one)."""
     values: dict[str, Any] = {
-        'engaged': session.engaged, 'commands_sent': session.commands,
-        'rate_source': rate_source, 'control_period_s': session.period_s,
-        'last_command_t_s': float(session.last.get('t_s', math.nan)),
+        'engaged': logic.engaged, 'commands_sent': logic.commands,
+        'rate_source': rate_source, 'control_period_s': logic.period_s,
+        'last_command_t_s': float(logic.last.get('t_s', math.nan)),
         'rejected_commands': rejections.total, **rejections.as_values()}
     if rejections.total:
         return health.WARN, f'rejected: {rejections.last}', values
-    return health.OK, 'engaged' if session.engaged else 'waiting to engage', values
+    return health.OK, 'engaged' if logic.engaged else 'waiting to engage', values

@@ -25,7 +25,7 @@ What the controller needs and where it comes from (docs/control.md, "The ROS sid
 * Mach and qbar [Pa]: ``air/mach`` and ``air/dynamic_pressure``.
 
 A command is computed for an odom sample whose stamp is a multiple of ``control_period_s``, once
-the dynamic pressure of the same stamp and a Mach sample of the same tick (one per odom) are in,
+the dynamic pressure of the same stamp and the Mach sample of the same air-data tick are in,
 and sent once sim_node's fin_command reader is matched (a 50 ms timer retries, so a command is
 not lost to discovery).
 Before engagement (sim time >= ``engage_time_s`` and the ``tower_clear`` event seen) the panels
@@ -90,7 +90,7 @@ def _vec(v: Any) -> tuple[float, float, float]:
 
 
 class AutopilotNode(Node):
-    """See the module docstring; the decisions are ``control.lockstep.LockstepSession``'s.
+    """See the module docstring; the decisions are ``control.lockstep.LockstepControl``'s.
     ``model`` and ``points`` (the flight model and the design points of
     ``closed_loop.design_for``) may be given to skip the design at start-up (tests)."""
 
@@ -109,7 +109,7 @@ class AutopilotNode(Node):
             from aerobee_sim.control.closed_loop import design_for
             model, points = design_for(self.scenario)
         self.model = model
-        self.session = rules.make_session(s, self.scenario, model, points)
+        self.logic = rules.make_lockstep(s, self.scenario, model, points)
         self.joint_names = conversions.fin_joint_names(self.scenario.vehicle.top.control,
                                                        model.n_panels)
         sensor = stream_qos(s.reliable_streams)
@@ -121,7 +121,7 @@ class AutopilotNode(Node):
         self.create_subscription(FluidPressure, topics.DYNAMIC_PRESSURE_TOPIC, self._on_qbar,
                                  sensor)
         self.create_subscription(Odometry, topics.ODOM_TOPIC, self._on_odom, sensor)
-        if self.session.rates_from_imu:
+        if self.logic.rates_from_imu:
             self.create_subscription(Imu, topics.IMU_TOPIC, self._on_imu, sensor)
         self.create_subscription(Vector3Stamped, topics.RATE_COMMAND_TOPIC,
                                  self._on_rate_command, publisher_qos('command'))
@@ -134,29 +134,29 @@ class AutopilotNode(Node):
             f'{len(points)} design points, control period {s.control_period_s:g} s, '
             f'engaged from t = {s.engage_time_s:g} s')
 
-    # -------------------------------------------------------------- the session's state
-    autopilot = property(lambda self: self.session.autopilot)
-    actuators = property(lambda self: self.session.actuators)
-    rate_commands = property(lambda self: self.session.rate_commands)
-    engaged = property(lambda self: self.session.engaged)
-    tower_clear = property(lambda self: self.session.tower_clear)
-    commands = property(lambda self: self.session.commands)
-    last = property(lambda self: self.session.last)
-    history = property(lambda self: self.session.history)
+    # -------------------------------------------------------------- the logic's state
+    autopilot = property(lambda self: self.logic.autopilot)
+    actuators = property(lambda self: self.logic.actuators)
+    rate_commands = property(lambda self: self.logic.rate_commands)
+    engaged = property(lambda self: self.logic.engaged)
+    tower_clear = property(lambda self: self.logic.tower_clear)
+    commands = property(lambda self: self.logic.commands)
+    last = property(lambda self: self.logic.last)
+    history = property(lambda self: self.logic.history)
     #: Rate commands refused since start, all reasons; the last one.
     rejected_commands = property(lambda self: self.rejections.total)
     last_rejection = property(lambda self: self.rejections.last)
 
     def rate_command_at(self, t_s: float, t_ns: int) -> tuple[float, float]:
         """The rate command (q'_c, r'_c) [rad/s, B' FRD] in force at a control instant."""
-        return self.session.rate_command_at(t_s, t_ns)
+        return self.logic.rate_command_at(t_s, t_ns)
 
     # -------------------------------------------------------------- diagnostics
     def diagnostic_status(self) -> Any:
         """The autopilot's DiagnosticStatus now (``interface.autopilot.status``)."""
         return diagnostics.make_status(
             f'{self.get_name()}: control',
-            *rules.status(self.session, self.rejections, self.settings.rate_source))
+            *rules.status(self.logic, self.rejections, self.settings.rate_source))
 
     def _publish_diagnostics(self) -> None:
         self._pub_diagnostics.publish(diagnostics.make_array(
@@ -168,7 +168,7 @@ class AutopilotNode(Node):
             name = json.loads(msg.data).get(topics.EVENT_KEY_EVENT)
         except (ValueError, AttributeError):
             return
-        self.session.on_event(name)
+        self.logic.on_event(name)
 
     def _on_rate_command(self, msg: Any) -> None:
         stamp_ns = _stamp_ns(msg.header.stamp)
@@ -177,30 +177,30 @@ class AutopilotNode(Node):
             self.settings.max_rate_command_rad_s, stamp_ns * 1e-9,
             self.scenario.integration.t_max_s)
         if rates is not None:
-            self.session.rate_commands.add(stamp_ns, rates)
+            self.logic.rate_commands.add(stamp_ns, rates)
             return
         line = self.rejections.add(topics.RATE_COMMAND_TOPIC, reason, detail)
         if line is not None:
             self.get_logger().warning(line)
 
     def _on_mach(self, msg: Any) -> None:
-        self.session.on_mach(msg.data)
+        self.logic.on_mach(msg.data)
         self._try_command()
 
     def _on_qbar(self, msg: Any) -> None:
-        self.session.on_qbar(_stamp_ns(msg.header.stamp), msg.fluid_pressure)
+        self.logic.on_qbar(_stamp_ns(msg.header.stamp), msg.fluid_pressure)
         self._try_command()
 
     def _on_imu(self, msg: Any) -> None:
         o = msg.orientation
-        self.session.on_imu(_stamp_ns(msg.header.stamp),
+        self.logic.on_imu(_stamp_ns(msg.header.stamp),
                             conversions.flu_to_frd(_vec(msg.angular_velocity)),
                             conversions.q_ned_from_frd_wxyz((o.x, o.y, o.z, o.w)))
         self._try_command()
 
     def _on_odom(self, msg: Any) -> None:
         twist = msg.twist.twist
-        self.session.on_odom(_stamp_ns(msg.header.stamp),
+        self.logic.on_odom(_stamp_ns(msg.header.stamp),
                              conversions.flu_to_frd(_vec(twist.linear)),
                              conversions.flu_to_frd(_vec(twist.angular)))
         self._try_command()
@@ -208,9 +208,9 @@ class AutopilotNode(Node):
     # -------------------------------------------------------------- the command
     def _try_command(self) -> None:
         # Held back until sim_node's fin_command reader is matched (the timer retries).
-        if not self.session.ready() or self.pub.get_subscription_count() == 0:
+        if not self.logic.ready() or self.pub.get_subscription_count() == 0:
             return
-        command = self.session.command()
+        command = self.logic.command()
         if command.engaged_now:
             self.get_logger().info(f'autopilot engaged at t = {command.t_s:.3f} s')
         msg = JointState(name=list(self.joint_names), position=list(command.panels_rad))
