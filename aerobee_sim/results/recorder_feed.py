@@ -84,16 +84,16 @@ def feed(recording: Recording, kind: str, name: str, msg, body: str | None = Non
     if kind == LATEST:
         recording.latest(name, msg.data)
         return None
+    if kind not in (STAMPED, FIX, BODY):
+        raise ValueError(f'{kind!r} is not a flight stream kind')
     stamp = stamp_ns(msg.header)
     if kind == STAMPED:
         recording.stamped(name, stamp, stamped_values(name, msg))
     elif kind == FIX:
         recording.fix(stamp, msg.status.status, msg.altitude)
-    elif kind == BODY:
+    else:
         p, v = msg.pose.pose.position, msg.twist.twist.linear
         recording.body_odom(body, stamp, (p.x, p.y, p.z), (v.x, v.y, v.z))
-    else:
-        raise ValueError(f'{kind!r} is not a flight stream kind')
     return stamp
 
 
@@ -190,8 +190,8 @@ class Reception:
             def decode(data: bytes) -> Note | None:
                 # rosgraph_msgs/Clock starts with its builtin_interfaces/Time, as a Header does.
                 warning = rec.clock.tick_warning(raw_stamp_ns(data))
-                if warning is None or (rec.clock.backward_steps > 1
-                                       and self._throttle.allow('clock') is None):
+                # The first step back passes (the first of its key) and starts the 5 s window.
+                if warning is None or self._throttle.allow('clock') is None:
                     return None
                 return Note(warning=warning)
         elif kind == STAMP:
