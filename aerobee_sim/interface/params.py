@@ -220,8 +220,8 @@ _FROM_SCENARIO = ' (NaN = from the scenario file)'
 SPECS: tuple[ParamSpec, ...] = (
     # --- scenario --------------------------------------------------------------------------------
     ParamSpec('scenario', 'string', '',
-              'Scenario YAML path (absolute, or relative to the working directory or to the '
-              "package's config/scenarios); default (and '') = "
+              'Scenario YAML: a path (absolute, or relative to the working directory) or a '
+              "shipped scenario's name (aerobee150a_two_stage); default (and '') = "
               'config/scenarios/nonrolling_1hz.yaml',
               change=Change.NOT_IN_FLIGHT),
     ParamSpec('frame', 'string', '',
@@ -271,9 +271,11 @@ SPECS: tuple[ParamSpec, ...] = (
               'simulation then runs on, paced by the pacers left or unpaced, and /diagnostics '
               'says WARN; at least twice the pacers\' heartbeat period (0.5 s)', (1.0, 600.0)),
     # --- stepping --------------------------------------------------------------------------------
+    # The floor: fixed-step RK4 at 10 Hz diverges in the default scenario's dense-air descent
+    # (20 Hz lands within 1 m of 500 Hz on every shipped scenario); 50 Hz keeps a margin.
     ParamSpec('physics_rate_hz', 'double', 500.0,
               'Fixed RK4 step rate of the physics [Hz]; must be a multiple of publish_rate_hz',
-              (1.0, 100000.0), Change.NOT_IN_FLIGHT),
+              (50.0, 100000.0), Change.NOT_IN_FLIGHT),
     ParamSpec('publish_rate_hz', 'double', 100.0,
               'Rate [Hz] (sim time) of every state stream whose own rate parameter is 0 (odom and '
               '/clock by default); physics_rate_hz / publish_rate_hz must be an integer',
@@ -479,22 +481,25 @@ class Settings:
 
 
 def _resolve_scenario(text: str) -> Path:
+    """The scenario file of a ``scenario`` parameter: '' = the default, else a path (absolute,
+    or relative to the working directory) or a shipped scenario's name, as the launch file and
+    the Python API take it (``paths.resolve_input``)."""
+    from aerobee_sim.errors import ConfigError
+    from aerobee_sim.paths import resolve_input
     if text.strip() == '':
         return Path(default_scenario_path())
-    path = Path(text).expanduser()
-    if path.is_file():
-        return path.resolve()
-    if not path.is_absolute():
-        from aerobee_sim.paths import config_dir
-        for candidate in (config_dir() / 'scenarios' / path, config_dir() / path):
-            if candidate.is_file():
-                return candidate.resolve()
-    raise ParameterError('scenario', f'no scenario file at {text!r}')
+    try:
+        path = Path(resolve_input(Path(text.strip()).expanduser(), 'scenarios'))
+    except ConfigError as err:
+        raise ParameterError('scenario', str(err)) from None
+    if not path.is_file():
+        raise ParameterError('scenario', f'{text!r} is not a file')
+    return path.resolve()
 
 
 def load_scenario_file(text: str) -> tuple[Path, Any]:
     """(path, core Scenario) of a ``scenario`` parameter: '' = the default scenario, else a path
-    absolute, relative to the working directory, or to the package's config/scenarios."""
+    (absolute, or relative to the working directory) or a shipped scenario's name."""
     path = _resolve_scenario(text)
     try:
         return path, load_scenario(path)

@@ -28,6 +28,20 @@ def test_params_validate_defaults_give_500hz_steps_published_every_5th():
     assert settings.scenario_path.name == 'nonrolling_1hz.yaml'
 
 
+def test_params_scenario_takes_a_shipped_name_as_the_launch_file_does(tmp_path):
+    """A bare name is a shipped scenario (with or without .yaml); a path that exists wins; a
+    near miss is refused naming the parameter and suggesting the shipped name."""
+    shipped = ROOT / 'config' / 'scenarios' / 'aerobee150a_two_stage.yaml'
+    for text in ('aerobee150a_two_stage', 'aerobee150a_two_stage.yaml'):
+        assert params.validate({'scenario': text}).scenario_path == shipped.resolve()
+    mine = tmp_path / 'mine.yaml'
+    mine.write_text(shipped.read_text())
+    assert params.validate({'scenario': str(mine)}).scenario_path == mine.resolve()
+    with pytest.raises(ParameterError) as info:
+        params.validate({'scenario': 'aerobee150a_two_stag'})
+    assert info.value.name == 'scenario' and 'aerobee150a_two_stage' in str(info.value)
+
+
 @pytest.mark.parametrize('values, name', [
     ({'publish_rate_hz': 300.0}, 'publish_rate_hz'),              # 500 / 300 is not whole
     ({'publish_rate_hz': 1000.0}, 'publish_rate_hz'),             # faster than the physics
@@ -116,7 +130,7 @@ def test_sim_node_params_file_starts_with_defaults(ros_context, fake_factory):
                 == {k: repr(v) for k, v in params.validate({}).values.items()})
         assert node.settings.scenario_path.name == 'nonrolling_1hz.yaml'
         descriptor = node.describe_parameter('physics_rate_hz')
-        assert descriptor.floating_point_range[0].from_value == 1.0
+        assert descriptor.floating_point_range[0].from_value == 50.0
         assert 'Hz' in descriptor.description
         assert node.describe_parameter('world_frame_id').read_only
     finally:
