@@ -14,11 +14,13 @@ Measures, on the default scenario with the real core:
 every stream at 100 Hz on 500 Hz physics as before per-stream rates; IMU 400 / odom 100 / air data
 and navsat 10 Hz on 400 Hz physics; the defaults) in CPU seconds per sim second, and the ROS side
 of each (the node's CPU less the core's) against a bare rclpy node that publishes the same
-messages at the same rates from a 100 Hz timer on the same executor. The core is the physics
-steps and the states at the instants some stream is due, timed two ways: in the run (the CPU time
-of the node's own ``Simulator.step`` and ``Simulator.snapshot`` calls, on the thread that runs
-them) and headless (the same steps and states in a loop of their own, 30 sim s); the first ratio
-uses the core timed in the run, which a loaded machine slows as it slows the rest of the run.
+messages (types, QoS, counts) from a 100 Hz timer on the same executor, beside the same core work
+(the same physics steps and states, run in its timer): both ROS sides are the process's CPU less
+its core timed in the run (the CPU time of the ``Simulator.step``, ``snapshot`` and ``motion``
+calls, on the thread that runs them), so that whatever the physics costs the rest of a process
+(caches, the other core's DDS threads) weighs on both alike. The core headless (the same steps
+and states in a loop of their own, 30 sim s) is printed beside. ``--repeats N`` runs N rounds
+over the configurations, interleaved, and prints the medians.
 
 ``--publish-path`` times, without DDS, sim_node's work per published instant alone:
 ``StatePublisher.publish_state`` (conversions, sensor models, message fields) on the states of
@@ -26,10 +28,10 @@ the first 20 sim s recorded beforehand, each configuration's streams due as in f
 publishers that drop the message (no serialisation); the best of 5 passes. Beside it, the core
 stepper's own work around the steps (``realtime.RealTimeStepper`` at factor 0 on the same 20 sim
 s, handing the states to an output that drops them): its CPU less that of the
-``Simulator.step`` and ``snapshot`` calls it makes.
+``Simulator.step``, ``snapshot`` and ``motion`` calls it makes.
 
 Run: ``.venv/bin/python bench/bench_sim_node.py [--rt-seconds 10] [--fast-seconds 10]``,
-``.venv/bin/python bench/bench_sim_node.py --streams [--rt-seconds 10]`` or
+``.venv/bin/python bench/bench_sim_node.py --streams [--rt-seconds 10] [--repeats 5]`` or
 ``.venv/bin/python bench/bench_sim_node.py --publish-path``
 (sets LOCALHOST discovery and a domain id of its own unless given).
 """
@@ -141,8 +143,10 @@ def bench_core(overrides: dict, sim_seconds: float) -> float:
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.interface import params
     from aerobee_sim.simulation.simulator import Simulator
+    from aerobee_sim.ros.sim_publisher import StepperOutput
     settings = params.validate(overrides)
-    every = params.stream_schedule(settings).every
+    schedule = params.stream_schedule(settings)
+    light = frozenset(StepperOutput.motion_streams)
     dt = settings.physics_dt_s
     sim = Simulator(load_scenario(default_scenario_path()))
     cpu0 = time.process_time()
@@ -150,8 +154,9 @@ def bench_core(overrides: dict, sim_seconds: float) -> float:
     while sim.t_s < sim_seconds and not sim.finished:
         sim.step(dt)
         n += 1
-        if n % every == 0:
-            sim.snapshot()
+        due = schedule.due(n)
+        if due:      # the state the stepper hands out (realtime.RealTimeStepper._step_once)
+            sim.motion() if light.issuperset(due) else sim.snapshot()
     return (time.process_time() - cpu0) / sim.t_s
 
 
@@ -176,15 +181,29 @@ def _timed_simulator_factory(totals: dict):
             finally:
                 totals['core_cpu_s'] += clock() - t0
 
+        def motion(self):
+            t0 = clock()
+            try:
+                return super().motion()
+            finally:
+                totals['core_cpu_s'] += clock() - t0
+
     def factory(scenario, auto_launch):
         return TimedSimulator(scenario, auto_launch=auto_launch)
     return factory
 
 
-def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'events') -> dict:
+def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'events',
+               with_core: bool = False) -> dict:
     """A bare rclpy node: the messages of sim_node's topics (same types, QoS and rates as with
     ``overrides``), filled once, published from a 100 Hz steady timer, as many per tick as the
-    rate asks; a subscriber of every stream in a child process. CPU [s] per wall second."""
+    rate asks; a subscriber of every stream in a child process. CPU [s] per wall second.
+
+    ``with_core``: each tick also runs the core's work of the same wall period (the physics
+    steps and the states at the instants some stream is due, as sim_node's stepper at real
+    time), timed as in sim_node's run (``_timed_simulator_factory``), so that the bare node's
+    messages are published beside the same physics as sim_node's; ``core_cpu_per_s`` is that
+    core's CPU per wall second."""
     import rclpy
     from rclpy.clock import Clock, ClockType
     from aerobee_sim.interface import topics
@@ -205,8 +224,12 @@ def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'event
     tick_hz = 100.0
     due = [0.0] * len(pubs)
     count = [0]
+    totals = {'core_cpu_s': 0.0}
+    core_tick = _core_ticker(overrides, tick_hz, totals) if with_core else None
 
     def tick():
+        if core_tick is not None:
+            core_tick()
         for i, (pub, msg, rate) in enumerate(pubs):
             due[i] += rate / tick_hz
             while due[i] >= 1.0 - 1e-9:
@@ -222,10 +245,11 @@ def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'event
     while pubs[-1][0].get_subscription_count() == 0 and time.monotonic() < deadline:
         executor.spin_once(timeout_sec=0.05)
     count[0] = 0
-    wall0, cpu0 = time.monotonic(), time.process_time()
+    wall0, cpu0, core0 = time.monotonic(), time.process_time(), totals['core_cpu_s']
     while time.monotonic() < wall0 + wall_seconds:
         executor.spin_once(timeout_sec=0.05)
     wall, cpu = time.monotonic() - wall0, time.process_time() - cpu0
+    core_cpu = totals['core_cpu_s'] - core0
     executor.remove_node(node)
     executor.shutdown()
     node.destroy_node()
@@ -236,14 +260,42 @@ def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'event
     except subprocess.TimeoutExpired:
         child.kill()
         child.communicate()
-    return {'cpu_per_s': cpu / wall, 'messages_per_s': count[0] / wall}
+    return {'cpu_per_s': cpu / wall, 'messages_per_s': count[0] / wall,
+            'core_cpu_per_s': core_cpu / wall}
+
+
+def _core_ticker(overrides: dict, tick_hz: float, totals: dict):
+    """A callable doing one ``1 / tick_hz`` wall period of the core's work at real time: the
+    physics steps of that period and, at the instants some stream is due, the state the stepper
+    hands out (motion or snapshot); their CPU is added to ``totals['core_cpu_s']``."""
+    from aerobee_sim.config import default_scenario_path, load_scenario
+    from aerobee_sim.interface import params
+    from aerobee_sim.ros.sim_publisher import StepperOutput
+    settings = params.validate(overrides)
+    schedule = params.stream_schedule(settings)
+    light = frozenset(StepperOutput.motion_streams)
+    dt = settings.physics_dt_s
+    steps_per_tick = round(1.0 / (tick_hz * dt))
+    sim = _timed_simulator_factory(totals)(load_scenario(default_scenario_path()), True)
+    n = [0]
+
+    def tick():
+        for _ in range(steps_per_tick):
+            if sim.finished:
+                return
+            sim.step(dt)
+            n[0] += 1
+            due = schedule.due(n[0])
+            if due:
+                sim.motion() if light.issuperset(due) else sim.snapshot()
+    return tick
 
 
 def bench_publish_path(sim_seconds: float = 20.0, passes: int = 5) -> None:
     """The ``--publish-path`` timing (see the module docstring)."""
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.interface import params
-    from aerobee_sim.ros.sim_publisher import StatePublisher
+    from aerobee_sim.ros.sim_publisher import StatePublisher, StepperOutput
     from aerobee_sim.sensors.suite import SensorSuite
     from aerobee_sim.simulation.simulator import Simulator
 
@@ -258,6 +310,7 @@ def bench_publish_path(sim_seconds: float = 20.0, passes: int = 5) -> None:
     for label, overrides in STREAM_CONFIGS.items():
         settings = params.validate(overrides)
         schedule = params.stream_schedule(settings)
+        light = frozenset(StepperOutput.motion_streams)
         sim = Simulator(load_scenario(default_scenario_path()))
         states, n = [], 0
         while sim.t_s < sim_seconds and not sim.finished:
@@ -265,7 +318,7 @@ def bench_publish_path(sim_seconds: float = 20.0, passes: int = 5) -> None:
             n += 1
             due = schedule.due(n)
             if due:
-                states.append((sim.snapshot(), due))
+                states.append((sim.motion() if light.issuperset(due) else sim.snapshot(), due))
         spec = params.sensor_suite_spec(settings)
         streams = StatePublisher(DropNode(), settings, SensorSuite(spec),
                                  ('odom', 'base_link', 'imu_link'))
@@ -288,7 +341,11 @@ def _stepper_bookkeeping(overrides: dict, sim_seconds: float) -> tuple[float, fl
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.interface import params
 
+    from aerobee_sim.ros.sim_publisher import StepperOutput
+
     class DropOutput:
+        motion_streams = StepperOutput.motion_streams
+
         def state(self, _snap, _streams):
             pass
 
@@ -311,25 +368,38 @@ def _stepper_bookkeeping(overrides: dict, sim_seconds: float) -> tuple[float, fl
     return time.thread_time() - cpu0 - totals['core_cpu_s'], sim.t_s
 
 
-def bench_streams(wall_seconds: float, executor_kind: str) -> None:
-    """The ``--streams`` comparison (see the module docstring)."""
-    rows = []
-    for label, overrides in STREAM_CONFIGS.items():
-        node = bench_node(1.0, wall_seconds, executor_kind, overrides=overrides)
-        core = bench_core(overrides, 30.0)
-        bare = bench_bare(overrides, wall_seconds, executor_kind)
-        in_run = node['core_cpu_per_sim_s']
-        ros_side = node['cpu_per_sim_s'] - in_run
-        ros_side_headless = node['cpu_per_sim_s'] - core
-        rows.append((label, node, core, ros_side, bare))
-        print(f"{label}: sim_node {node['cpu_per_sim_s'] * 1e3:.1f} ms CPU per sim s "
-              f"(factor {node['factor']:.3f}, {node['messages_per_s']:.0f} messages/s), core "
-              f"{in_run * 1e3:.1f} ms in the run ({core * 1e3:.1f} ms headless), ROS side "
-              f"{ros_side * 1e3:.1f} ms ({ros_side_headless * 1e3:.1f} ms with the headless core); "
-              f"bare rclpy node {bare['cpu_per_s'] * 1e3:.1f} ms per s "
-              f"({bare['messages_per_s']:.0f} messages/s) -> ROS side / bare = "
-              f"{ros_side / bare['cpu_per_s']:.2f} "
-              f"({ros_side_headless / bare['cpu_per_s']:.2f} with the headless core)", flush=True)
+def bench_streams(wall_seconds: float, executor_kind: str, repeats: int = 1) -> None:
+    """The ``--streams`` comparison (see the module docstring): ``repeats`` rounds, each running
+    every configuration once (sim_node, then the bare node with the same core beside it), then
+    the medians over the rounds."""
+    import statistics
+    headless = {label: bench_core(overrides, 30.0) for label, overrides in STREAM_CONFIGS.items()}
+    runs: dict = {label: [] for label in STREAM_CONFIGS}
+    for round_ in range(1, repeats + 1):
+        for label, overrides in STREAM_CONFIGS.items():
+            node = bench_node(1.0, wall_seconds, executor_kind, overrides=overrides)
+            bare = bench_bare(overrides, wall_seconds, executor_kind, with_core=True)
+            ros_side = node['cpu_per_sim_s'] - node['core_cpu_per_sim_s']
+            bare_side = bare['cpu_per_s'] - bare['core_cpu_per_s']
+            runs[label].append((node['cpu_per_sim_s'], node['core_cpu_per_sim_s'], ros_side,
+                                bare['cpu_per_s'], bare['core_cpu_per_s'], bare_side))
+            print(f"round {round_}, {label}: sim_node {node['cpu_per_sim_s'] * 1e3:.1f} ms CPU "
+                  f"per sim s (factor {node['factor']:.3f}, {node['messages_per_s']:.0f} "
+                  f"messages/s), core in the run {node['core_cpu_per_sim_s'] * 1e3:.1f} ms, ROS "
+                  f"side {ros_side * 1e3:.1f} ms; bare node + the same core "
+                  f"{bare['cpu_per_s'] * 1e3:.1f} ms per s ({bare['messages_per_s']:.0f} "
+                  f"messages/s), its core {bare['core_cpu_per_s'] * 1e3:.1f} ms, its ROS side "
+                  f"{bare_side * 1e3:.1f} ms -> ROS side / bare {ros_side / bare_side:.2f}; "
+                  f'load average {os.getloadavg()[0]:.2f}', flush=True)
+    print(f'medians over {repeats} round(s), ms CPU per sim s:')
+    for label, rows in runs.items():
+        med = [statistics.median(col) * 1e3 for col in zip(*rows)]
+        ratios = sorted(r[2] / r[5] for r in rows)
+        print(f'  {label}: sim_node {med[0]:.1f} (core in the run {med[1]:.1f}, headless '
+              f'{headless[label] * 1e3:.1f}), ROS side {med[2]:.1f}; bare node + core '
+              f'{med[3]:.1f} (core {med[4]:.1f}), its ROS side {med[5]:.1f}; ROS side / bare '
+              f"median {statistics.median(ratios):.2f}, range {ratios[0]:.2f}-{ratios[-1]:.2f}",
+              flush=True)
 
 
 def bench_node(rtf: float, wall_seconds: float, executor_kind: str = 'events',
@@ -418,6 +488,8 @@ def main() -> int:
     parser.add_argument('--streams', action='store_true',
                         help='compare the stream-rate configurations of STREAM_CONFIGS at rtf 1 '
                              'and each ROS side against a bare rclpy node')
+    parser.add_argument('--repeats', type=int, default=1,
+                        help='--streams: rounds over the configurations (medians reported)')
     parser.add_argument('--publish-path', action='store_true',
                         help="time StatePublisher.publish_state alone without DDS, per "
                              'configuration of STREAM_CONFIGS')
@@ -436,7 +508,7 @@ def main() -> int:
         print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, default scenario, {args.executor} '
               f'executor, reliable streams, {args.rt_seconds:g} s per run; {os.cpu_count()} '
               f'CPUs; load average {os.getloadavg()[0]:.2f}', flush=True)
-        bench_streams(args.rt_seconds, args.executor)
+        bench_streams(args.rt_seconds, args.executor, args.repeats)
         print(f'load average after: {os.getloadavg()[0]:.2f}')
         return 0
     print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, physics 500 Hz, publish 100 Hz, '

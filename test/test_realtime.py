@@ -419,3 +419,70 @@ def test_a_landing_before_the_last_body_is_down_does_not_end_the_run():
     assert sink.events == [('impact', pytest.approx(0.02), False),
                            ('payload_impact', pytest.approx(0.05), True)]
     assert sink.states[-1] == pytest.approx(0.05)
+
+
+class MotionSim(StepSim):
+    """A StepSim with a motion state, told apart from its snapshot by ``kind``."""
+
+    def motion(self):
+        return SimpleNamespace(t_s=self.t_s, kind='motion')
+
+    def snapshot(self):
+        return SimpleNamespace(t_s=self.t_s, kind='snapshot',
+                               phase='impact' if self.finished else 'free')
+
+
+class KindSink(Sink):
+    """A Sink that records which state each instant got; it declares no motion streams."""
+
+    def __init__(self):
+        super().__init__()
+        self.kinds = []
+
+    def state(self, snap, streams):
+        super().state(snap, streams)
+        self.kinds.append((streams, snap.kind))
+
+
+class MotionSink(KindSink):
+    motion_streams = ('clock', 'imu')
+
+
+def test_an_instant_with_only_motion_streams_due_gets_the_motion_state_and_others_the_snapshot():
+    """IMU at 400 Hz, odom at 100 Hz over 0.1 s: the 41 instants from t = 0 to the impact; three
+    in four carry only the IMU (the motion state), the rest odom too (the snapshot), and the
+    impact instant ends every stream with a snapshot; an output that declares no motion
+    streams gets snapshots only."""
+    schedule = StreamSchedule.of_rates(400.0, [('imu', 400.0), ('odom', 100.0)])
+    for sink, expect_motion in ((MotionSink(), True), (KindSink(), False)):
+        clock = FakeClock()
+        sim = MotionSim(clock, t_impact_s=0.1)
+        stepper = RealTimeStepper(sim, StepperConfig(dt_s=0.0025, decimation=1, streams=schedule,
+                                                     real_time_factor=0.0, period_s=0.01),
+                                  sink, clock=clock)
+        while not stepper.halted:
+            clock.t += 0.01
+            stepper.tick()
+        assert len(sink.kinds) == 41
+        assert sum(1 for streams, _ in sink.kinds if streams == ('imu',)) == 30
+        for streams, kind in sink.kinds:
+            light = streams == ('imu',) and expect_motion
+            assert kind == ('motion' if light else 'snapshot'), streams
+        assert sink.kinds[-1] == (('imu', 'odom'), 'snapshot')
+
+
+def test_the_motion_state_has_the_snapshot_values_of_its_instant():
+    """``Simulator.motion`` in flight gives the same IMU inputs as ``Simulator.snapshot`` of
+    the same instant (within rounding: the same equations, one evaluation each)."""
+    from aerobee_sim.config import default_scenario_path, load_scenario
+    from aerobee_sim.simulation.outputs import Motion
+    from aerobee_sim.simulation.simulator import Simulator
+    sim = Simulator(load_scenario(default_scenario_path()))
+    while sim.t_s < 1.0:       # past the tower (its rail reaction) into free flight
+        sim.step(0.0025)
+        if abs(sim.t_s % 0.25) < 1e-9 or sim.t_s < 0.01:
+            motion, snap = sim.motion(), sim.snapshot()
+            assert isinstance(motion, Motion)
+            for name in Motion.__slots__:
+                assert getattr(motion, name) == pytest.approx(getattr(snap, name), rel=1e-12,
+                                                              abs=1e-12), name

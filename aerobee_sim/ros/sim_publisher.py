@@ -439,6 +439,11 @@ class StepperOutput:
     node's logger, in order; a state that cannot be published is refused to the core
     (``realtime.StateRefused``), which then publishes an error event and halts."""
 
+    #: The streams whose messages read only the fields of the core's ``outputs.Motion`` (the
+    #: stamp, the attitude, the IMU's inputs and the finiteness check of publish_state): at an
+    #: instant where only these are due the core hands out its cheaper motion state.
+    motion_streams = ('clock', 'imu')
+
     def __init__(self, streams: StatePublisher, logger: Any) -> None:
         self._streams = streams
         self._logger = logger

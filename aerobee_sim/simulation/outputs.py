@@ -84,20 +84,24 @@ def snapshot(model, t: float, x, u, phase: str, derivative=None) -> Snapshot:
     One evaluation of the derivative (or the caller's ``(xdot, aux)`` at this state) supplies the
     loads and the environment sample: nothing physical is computed twice.
     """
-    on_tower = phase == 'tower'
     if derivative is None:
-        derivative = model.derivative('tower' if on_tower else 'free')(t, x, u)
+        derivative = model.derivative('tower' if phase == 'tower' else 'free')(t, x, u)
+    return _full(model, t, x, u, phase, derivative, _motion(model, x, u, phase, derivative))
+
+
+def _motion(model, x, u, phase: str, derivative) -> tuple:
+    """The motion an IMU sample reads, from the state and its ``(xdot, aux)``: (position wrt E,
+    site-NED position, v_body wrt E (FRD), unit q_e_from_body, omega_body wrt E, q_ned_from_body,
+    specific force (FRD), omega_body wrt inertial space (FRD))."""
     xdot, aux = derivative
-    ld, env = aux.loads, aux.env
-    dyn = model.dynamics
-    pos_e, v_body, q_body, omega_body = dyn.kinematics(x, u)
+    ld = aux.loads
+    pos_e, v_body, q_body, omega_body = model.dynamics.kinematics(x, u)
     # The integrated quaternion's norm is 1 only to the integration tolerance (eq 2.13 keeps it
     # there); outputs use the unit quaternion so that angles near 90 deg pitch stay exact.
     q_body = quat.normalized(q_body)
     earth = model.earth
     q_ned = quat.multiply(quat.conjugate(earth.q_e_from_ned()), q_body)
-    v_ned = earth.vector_to_site_ned(*pos_e, quat.rotate(q_body, v_body))
-    if on_tower:
+    if phase == 'tower':
         # The rail carries what gravity and thrust do not: the CG accelerates along x only, and
         # the accelerometer reads that less the frame's non-contact acceleration (gravitation,
         # plus the centrifugal and Coriolis terms on a rotating Earth).
@@ -105,12 +109,26 @@ def snapshot(model, t: float, x, u, phase: str, derivative=None) -> Snapshot:
         f_body = (xdot[model.layout.slices['velocity']][0] - a_body[0], -a_body[1], -a_body[2])
     else:
         f_body = (ld.fx / ld.mass_kg, ld.fy / ld.mass_kg, ld.fz / ld.mass_kg)
+    # A gyro measures the rate wrt inertial space: omega_body + the Earth's rate in body axes.
+    e_body = quat.rotate_inverse(q_body, earth.rotation_rate_e_rad_s)
+    omega_inertial = (omega_body[0] + e_body[0], omega_body[1] + e_body[1],
+                      omega_body[2] + e_body[2])
+    return (pos_e, earth.site_ned(*pos_e), v_body, q_body, omega_body, q_ned, f_body,
+            omega_inertial)
+
+
+def _full(model, t: float, x, u, phase: str, derivative, motion: tuple) -> Snapshot:
+    """The Snapshot of a state whose ``_motion`` is ``motion``."""
+    _xdot, aux = derivative
+    ld, env = aux.loads, aux.env
+    pos_e, position_ned, v_body, q_body, omega_body, q_ned, f_body, omega_inertial = motion
+    earth = model.earth
+    v_ned = earth.vector_to_site_ned(*pos_e, quat.rotate(q_body, v_body))
     rho, a_sound = env.density_kg_m3, env.speed_of_sound_m_s
     lat, lon, _ = earth.geodetic(*pos_e)
-    e_body = quat.rotate_inverse(q_body, earth.rotation_rate_e_rad_s)
     return Snapshot(
         t_s=t, phase=phase, launched=u.launched,
-        position_ned_m=earth.site_ned(*pos_e), velocity_ned_m_s=v_ned, v_body_m_s=v_body,
+        position_ned_m=position_ned, velocity_ned_m_s=v_ned, v_body_m_s=v_body,
         q_ned_from_body=q_ned, omega_body_rad_s=omega_body, specific_force_body_m_s2=f_body,
         euler_rad=quat.to_euler(*q_ned), mass_kg=ld.mass_kg, x_cg_m=ld.x_cg_m,
         thrust_n=ld.thrust_n, altitude_m=env.height_m, temperature_k=env.temperature_k,
@@ -120,9 +138,24 @@ def snapshot(model, t: float, x, u, phase: str, derivative=None) -> Snapshot:
         spin_rate_rad_s=model.attitude.spin_rate(x, u),
         wind_ned_m_s=earth.vector_to_site_ned(*pos_e, env.wind_e_m_s),
         latitude_deg=math.degrees(lat), longitude_deg=math.degrees(lon),
-        omega_inertial_body_rad_s=(omega_body[0] + e_body[0], omega_body[1] + e_body[1],
-                                   omega_body[2] + e_body[2]),
-        aero_stage=model.stages[0].name)
+        omega_inertial_body_rad_s=omega_inertial, aero_stage=model.stages[0].name)
+
+
+class Motion:
+    """The motion an IMU sample reads at one instant: the :class:`Snapshot` fields ``t_s``,
+    ``position_ned_m``, ``v_body_m_s``, ``q_ned_from_body``, ``omega_body_rad_s``,
+    ``specific_force_body_m_s2`` and ``omega_inertial_body_rad_s``, with the snapshot's values
+    (the same ``_motion``), at a fraction of its cost: what a real-time driver hands out at an
+    instant where only the IMU is due."""
+
+    __slots__ = ('t_s', 'position_ned_m', 'v_body_m_s', 'q_ned_from_body', 'omega_body_rad_s',
+                 'specific_force_body_m_s2', 'omega_inertial_body_rad_s')
+
+    def __init__(self, model, t: float, x, u, phase: str, derivative) -> None:
+        _pos_e, self.position_ned_m, self.v_body_m_s, _q, self.omega_body_rad_s, \
+            self.q_ned_from_body, self.specific_force_body_m_s2, \
+            self.omega_inertial_body_rad_s = _motion(model, x, u, phase, derivative)
+        self.t_s = t
 
 
 def point_snapshot(model, t: float, x, mass_kg: float, phase: str = 'separated') -> Snapshot:

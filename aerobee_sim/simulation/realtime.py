@@ -49,6 +49,8 @@ _WARN_THROTTLE_S = 5.0
 #: The one stream of a ``StepperConfig`` given no ``streams``: every ``decimation``-th step.
 DEFAULT_STREAM = 'state'
 _RATIO_TOL = 1e-9
+#: Longest cycle of stream decimations (lcm, in steps) tabulated by ``StreamSchedule``.
+_MAX_CYCLE = 10000
 
 
 class StateRefused(Exception):
@@ -70,7 +72,9 @@ class Output(Protocol):
         """A log line ('info', 'warning', 'error'), already throttled."""
 
     # Optional: ``body_state(name, snap)``, one sample of a body flown apart after a separation
-    # (``SeparatedBodies``); an output without it gets none.
+    # (``SeparatedBodies``); an output without it gets none. ``motion_streams``, the streams
+    # whose messages read only the fields of ``outputs.Motion``: at an instant where only those
+    # are due, the stepper hands out the simulator's ``motion()`` instead of its snapshot.
 
 
 class Throttle:
@@ -292,6 +296,12 @@ class StreamSchedule:
         object.__setattr__(self, 'decimations', pairs)
         object.__setattr__(self, '_names', tuple(names))
         object.__setattr__(self, '_every', math.gcd(*(n for _, n in pairs)))
+        # The due streams repeat every lcm(N) steps: a table of one cycle (when it is short)
+        # turns the per-step question into one lookup.
+        cycle = math.lcm(*(n for _, n in pairs))
+        object.__setattr__(self, '_cycle', cycle if cycle <= _MAX_CYCLE else 0)
+        object.__setattr__(self, '_table', tuple(self._due(k) for k in range(cycle))
+                           if cycle <= _MAX_CYCLE else ())
 
     @classmethod
     def of_rates(cls, physics_rate_hz: float,
@@ -318,7 +328,13 @@ class StreamSchedule:
 
     def due(self, step: int) -> tuple[str, ...]:
         """The streams due after ``step`` steps, in publish order."""
-        if step % self.every:
+        cycle = self._cycle         # type: ignore[attr-defined]
+        if cycle:
+            return self._table[step % cycle]     # type: ignore[attr-defined]
+        return self._due(step)
+
+    def _due(self, step: int) -> tuple[str, ...]:
+        if step % self._every:      # type: ignore[attr-defined]
             return ()
         return tuple(name for name, n in self.decimations if step % n == 0)
 
@@ -530,6 +546,10 @@ class RealTimeStepper:
         self._restart()
 
     def _restart(self) -> None:
+        # The cheaper motion state where the output and the simulator both have it.
+        streams = getattr(self.output, 'motion_streams', ())
+        self._motion = (getattr(self.sim, 'motion', None), frozenset(streams)) \
+            if streams and hasattr(self.sim, 'motion') else None
         self._halted = False
         self._error_published = False
         self._steps = 0
@@ -609,14 +629,16 @@ class RealTimeStepper:
 
     def _run(self, limit: int, deadline: float, cfg: StepperConfig) -> int:
         done = 0
+        clock, every = self.clock, cfg.streams.every
+        paced, lockstep = self.pace.enabled, self.lockstep is not None
         while done < limit and not self._halted:
-            now = self.clock()
+            now = clock()
             if done and now >= deadline:
                 break
-            if self.pace.enabled and self._steps % cfg.streams.every == 0 \
+            if paced and self._steps % every == 0 \
                     and not self._paced(self.next_published_t(), now):
                 return done
-            if not self._lockstep_ready(now):
+            if lockstep and not self._lockstep_ready(now):
                 return done
             done += 1
             if not self._step_once(cfg):
@@ -655,17 +677,18 @@ class RealTimeStepper:
         # the payload's separation the spent stage's 'impact' comes first and the payload flies
         # on to its own; the last landing is then the final event.
         finished = bool(sim.finished)
-        last_landing = None
-        if finished and not any(e.name == 'impact' for e in events):
-            landings = [e for e in events if e.name.endswith('_impact')]
-            last_landing = landings[-1] if landings else None
         terminal = []
-        for event in events:
-            if event.name == 'error' or (event.name == 'impact' and finished) \
-                    or event is last_landing:
-                terminal.append(event)
-            else:
-                self._event(event.name, event.t_s, event.snapshot, event.message)
+        if events:
+            last_landing = None
+            if finished and not any(e.name == 'impact' for e in events):
+                landings = [e for e in events if e.name.endswith('_impact')]
+                last_landing = landings[-1] if landings else None
+            for event in events:
+                if event.name == 'error' or (event.name == 'impact' and finished) \
+                        or event is last_landing:
+                    terminal.append(event)
+                else:
+                    self._event(event.name, event.t_s, event.snapshot, event.message)
         failed = sim.failed or any(e.name == 'error' for e in terminal)
         if self._body_state is not None and not failed and getattr(sim, 'separated', None):
             for name, body_snap in self.bodies.due(sim, sim.t_s):
@@ -675,7 +698,9 @@ class RealTimeStepper:
         # instant (impact) ends every stream.
         due = cfg.streams.names if (sim.finished or terminal) else cfg.streams.due(self._steps)
         if not failed and due:
-            self._publish_state(sim.snapshot(), due)
+            motion = self._motion
+            self._publish_state(motion[0]() if motion and motion[1].issuperset(due)
+                                else sim.snapshot(), due)
         if not (failed or sim.finished or terminal):
             return True
         self._halted = True
@@ -700,19 +725,21 @@ class RealTimeStepper:
     def _publish_state(self, snap: Any, due: tuple[str, ...]) -> None:
         # A state already handed to a stream is not handed again (after the payload separation
         # the simulator's state is its spent stage's latest recorded sample, held between them).
-        last = self._last_published_t
-        due = tuple(name for name in due if last.get(name) != snap.t_s)
-        if not due:
-            return
+        last, t_s = self._last_published_t, snap.t_s
+        if t_s <= self._last_out_t:     # else no stream can have had it (none is past it)
+            due = tuple(name for name in due if last.get(name) != t_s)
+            if not due:
+                return
         try:
             self.output.state(snap, due)
         except StateRefused as err:
             self._fail(str(err))
             return
         self._started = True
-        self._last_out_t = max(self._last_out_t, snap.t_s)
+        if t_s > self._last_out_t:
+            self._last_out_t = t_s
         for name in due:
-            last[name] = snap.t_s
+            last[name] = t_s
 
     def _event(self, name: str, t_s: float, snap: Any, message: str, final: bool = False) -> None:
         self.output.event(name, t_s, snap, message, final)

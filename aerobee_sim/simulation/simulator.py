@@ -18,7 +18,7 @@ from aerobee_sim.environment.sample import CALM
 from aerobee_sim.simulation import events as ev
 from aerobee_sim.simulation.integrators import rk4_step
 from aerobee_sim.simulation.model import FlightModel
-from aerobee_sim.simulation.outputs import Event, Snapshot, snapshot
+from aerobee_sim.simulation.outputs import Event, Motion, Snapshot, snapshot
 
 __all__ = ['Simulator', 'Snapshot', 'Event']
 
@@ -147,6 +147,13 @@ class Simulator:
         if self.phase == 'impact' or not self.launched:
             return snapshot(self.model, self.t_s, self.y, self.u, self.phase)
         return snapshot(self.model, self.t_s, self.y, self.u, self.phase, self._derivative())
+
+    def motion(self) -> Motion | Snapshot:
+        """The motion now (``outputs.Motion``: the fields an IMU sample reads, the snapshot's
+        values); on the tower before launch, after the separation and at impact, the snapshot."""
+        if self.phase in ('separated', 'impact') or not self.launched:
+            return self.snapshot()
+        return Motion(self.model, self.t_s, self.y, self.u, self.phase, self._derivative())
 
     def step(self, dt_s: float) -> list[Event]:
         """Advance by ``dt_s`` and return the events that happened inside the step."""
