@@ -12,7 +12,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from test_import_graph import ROOT, _modules
+from test_import_graph import _modules
 
 #: Distributions of the ROS client and of the ROS interfaces the package uses.
 ROS_PACKAGES = frozenset({
