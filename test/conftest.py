@@ -14,3 +14,18 @@ _WORKER = os.environ.get('PYTEST_XDIST_WORKER', '')
 if _WORKER.startswith('gw'):
     # 0..101: the domain ids whose DDS ports stay below Linux's ephemeral port range
     os.environ['ROS_DOMAIN_ID'] = str((int(os.environ['ROS_DOMAIN_ID']) + int(_WORKER[2:])) % 102)
+
+
+import pytest  # noqa: E402 - after the DDS variables, on purpose
+
+
+@pytest.fixture(scope='module')
+def sim_node_defaults():
+    """sim_node's default settings, their scenario and the values as the node shows them (the
+    parameters "from the scenario" resolved)."""
+    from aerobee_sim.interface import params
+    settings = params.validate({})
+    scenario = params.build_scenario(settings)
+    shown = dict(settings.values)
+    shown.update(dict(params.resolved_updates(scenario, params.from_scenario_names(settings))))
+    return settings, scenario, shown

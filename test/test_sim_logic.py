@@ -163,13 +163,8 @@ class Factory:
 
 # --- set-up as sim_node does it -----------------------------------------------------------------
 @pytest.fixture(scope='module')
-def base():
-    """Default settings, their scenario and the values as the node shows them (resolved)."""
-    settings = params.validate({})
-    scenario = params.build_scenario(settings)
-    shown = dict(settings.values)
-    shown.update(dict(params.resolved_updates(scenario, params.from_scenario_names(settings))))
-    return settings, scenario, shown
+def base(sim_node_defaults):
+    return sim_node_defaults
 
 
 def make(values=None, *, namespace='/', other_clocks=(), factory=None, publish_clock=True,

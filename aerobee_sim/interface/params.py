@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import enum
 import math
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping, Optional
@@ -687,20 +688,22 @@ def stepper_config(settings: Settings) -> Any:
 
 def make_stepper(sim: Any, settings: Settings, output: Any, pace_window_samples: int,
                  lockstep_what: str = 'command',
-                 skip_body: Optional[Callable[[Any, Any], bool]] = None) -> Any:
-    """The core real-time stepper (``realtime.RealTimeStepper``) of the parameters: its pace gate
-    (``pace_subscribers``, ``pace_timeout_s``, a window of ``pace_window_samples``), its lock-step
-    gate (``lockstep_control``; ``lockstep_what`` names the command in its reports), the separated
-    bodies handed out unless ``skip_body(sim, body)``."""
+                 skip_body: Optional[Callable[[Any, Any], bool]] = None,
+                 clock: Callable[[], float] = time.monotonic) -> Any:
+    """The core real-time stepper (``realtime.RealTimeStepper``) of the parameters on the wall
+    ``clock`` [s]: its pace gate (``pace_subscribers``, ``pace_timeout_s``, a window of
+    ``pace_window_samples``), its lock-step gate (``lockstep_control``; ``lockstep_what`` names
+    the command in its reports), the separated bodies handed out unless ``skip_body(sim, body)``."""
     from aerobee_sim.simulation import realtime
     pace = realtime.PaceGate(settings['pace_subscribers'],
                              pace_window_s(settings, pace_window_samples), settings['pace_timeout_s'])
     lockstep = (realtime.LockstepGate(settings.control_decimation, settings['lockstep_timeout_s'],
                                       what=lockstep_what)
                 if settings['lockstep_control'] else None)
-    return realtime.RealTimeStepper(sim, stepper_config(settings), output, pace=pace,
-                                    lockstep=lockstep, launch_on_reset=bool(settings['auto_launch']),
-                                    bodies=realtime.SeparatedBodies(skip=skip_body))
+    return realtime.RealTimeStepper(
+        sim, stepper_config(settings), output, clock=clock, pace=pace, lockstep=lockstep,
+        launch_on_reset=bool(settings['auto_launch']),
+        bodies=realtime.SeparatedBodies(skip=skip_body))
 
 
 def configure_stepper(stepper: Any, settings: Settings, pace_window_samples: int) -> None:

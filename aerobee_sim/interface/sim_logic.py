@@ -103,11 +103,10 @@ class SimLogic:
         self.stepper = params.make_stepper(
             self.sim, s, output, pace_window_ticks, lockstep_what,
             # The spent top stage after the payload separation is the body odom carries on.
-            lambda sim, body: body.name not in self.streams.pub_bodies)
-        # One wall clock: the lock-step wait, the pacers' acknowledgements and the status are
-        # read with ``clock`` (lockstep_wait_s, pace_ack, status), so the stepper runs on it too.
-        self.stepper.clock = self.clock
-        self.stepper.reanchor()
+            lambda sim, body: body.name not in self.streams.pub_bodies,
+            # One wall clock: the lock-step wait, the pacers' acknowledgements and the status
+            # are read with it (lockstep_wait_s, pace_ack, status).
+            self.clock)
         self.apply_runtime_settings(s)
         self.diag = health.SimDiagnostics(self.sim.t_s, 1.0 / float(s['diagnostics_rate_hz']),
                                           self.clock)

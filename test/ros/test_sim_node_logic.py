@@ -203,13 +203,8 @@ def test_clock_guard_verdicts():
 
 # --- parameter changes --------------------------------------------------------------------------
 @pytest.fixture(scope='module')
-def base():
-    """Default settings, their scenario and the values as the node shows them (resolved)."""
-    settings = params.validate({})
-    scenario = params.build_scenario(settings)
-    shown = dict(settings.values)
-    shown.update(dict(params.resolved_updates(scenario, params.from_scenario_names(settings))))
-    return settings, scenario, shown
+def base(sim_node_defaults):
+    return sim_node_defaults
 
 
 def test_any_time_change_applies_without_rebuild_even_in_flight(base):
