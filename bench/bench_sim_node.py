@@ -1,6 +1,6 @@
-"""Benchmark of sim_node at the default rates (physics 500 Hz, publish 100 Hz), against its
-targets:
-under 10 % of one core at real time, and at least 20x real time at real_time_factor 0.
+"""Benchmark of sim_node against its targets: under 10 % of one core at real time, and at
+least 20x real time at real_time_factor 0; at the default stream rates, or another
+configuration of ``STREAM_CONFIGS`` (``--rates 0``: every stream at 100 Hz on 500 Hz physics).
 
 Measures, on the default scenario with the real core:
 * physics only: Simulator.step loop without ROS (the ceiling for any real-time factor);
@@ -195,8 +195,8 @@ def _timed_simulator_factory(totals: dict):
 
 def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'events',
                with_core: bool = False) -> dict:
-    """A bare rclpy node: the messages of sim_node's topics (same types, QoS and rates as with
-    ``overrides``), filled once, published from a 100 Hz steady timer, as many per tick as the
+    """A bare rclpy node: the messages of sim_node's topics (same types, QoS, rates and shape as
+    with ``overrides``: ``_shaped``), filled once, published from a 100 Hz steady timer, as many per tick as the
     rate asks; a subscriber of every stream in a child process. CPU [s] per wall second.
 
     ``with_core``: each tick also runs the core's work of the same wall period (the physics
@@ -220,7 +220,7 @@ def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'event
         spec = topics.BY_NAME[name]
         msg_type = spec.msg_type()
         q = qos.stream_qos(True) if spec.qos == 'sensor' else qos.publisher_qos(spec.qos)
-        pubs.append((node.create_publisher(msg_type, name, q), msg_type(), rate))
+        pubs.append((node.create_publisher(msg_type, name, q), _shaped(msg_type()), rate))
     tick_hz = 100.0
     due = [0.0] * len(pubs)
     count = [0]
@@ -262,6 +262,19 @@ def bench_bare(overrides: dict, wall_seconds: float, executor_kind: str = 'event
         child.communicate()
     return {'cpu_per_s': cpu / wall, 'messages_per_s': count[0] / wall,
             'core_cpu_per_s': core_cpu / wall}
+
+
+def _shaped(msg):
+    """``msg`` with the shape of sim_node's (what the serialiser walks): frame ids in headers
+    and child frames, one transform in a TFMessage."""
+    if hasattr(msg, 'transforms'):
+        from geometry_msgs.msg import TransformStamped
+        msg.transforms = [_shaped(TransformStamped())]
+    if hasattr(msg, 'header'):
+        msg.header.frame_id = 'odom'
+    if hasattr(msg, 'child_frame_id'):
+        msg.child_frame_id = 'base_link'
+    return msg
 
 
 def _core_ticker(overrides: dict, tick_hz: float, totals: dict):
@@ -488,6 +501,11 @@ def main() -> int:
     parser.add_argument('--streams', action='store_true',
                         help='compare the stream-rate configurations of STREAM_CONFIGS at rtf 1 '
                              'and each ROS side against a bare rclpy node')
+    parser.add_argument('--rates', type=int, choices=range(len(STREAM_CONFIGS)),
+                        default=len(STREAM_CONFIGS) - 1,
+                        help='stream rates of the default run: the index of STREAM_CONFIGS '
+                             '(0 every stream at 100 Hz, 1 IMU 400 / odom 100 / air + navsat '
+                             '10 Hz, 2 the defaults; default 2)')
     parser.add_argument('--repeats', type=int, default=1,
                         help='--streams: rounds over the configurations (medians reported)')
     parser.add_argument('--publish-path', action='store_true',
@@ -511,12 +529,14 @@ def main() -> int:
         bench_streams(args.rt_seconds, args.executor, args.repeats)
         print(f'load average after: {os.getloadavg()[0]:.2f}')
         return 0
-    print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, physics 500 Hz, publish 100 Hz, '
+    rates = list(STREAM_CONFIGS.values())[args.rates]
+    print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, {list(STREAM_CONFIGS)[args.rates]}, '
           f'default scenario, {args.executor} executor, state streams '
           f"{'best effort' if args.best_effort else 'reliable'}; {os.cpu_count()} CPUs; "
           f'load average {os.getloadavg()[0]:.2f}')
     bench_physics_only(60.0)
-    rt = bench_node(1.0, args.rt_seconds, args.executor, best_effort=args.best_effort)
+    rt = bench_node(1.0, args.rt_seconds, args.executor, best_effort=args.best_effort,
+                    overrides=rates)
     print(f"rtf 1: {rt['sim_s']:.2f} sim s in {rt['wall_s']:.2f} s wall "
           f"(factor {rt['factor']:.3f}), "
           f"odom {rt['odom_rate_hz']:.1f} Hz; CPU {rt['cpu_per_sim_s'] * 1e3:.1f} ms per sim s "
@@ -526,7 +546,7 @@ def main() -> int:
     print(f"  {rt['subscriber']}")
     for with_sub in (False, True):
         fast = bench_node(0.0, args.fast_seconds, args.executor, subscriber=with_sub,
-                          best_effort=args.best_effort)
+                          best_effort=args.best_effort, overrides=rates)
         who = ('with a Python subscriber of every stream in another process' if with_sub
                else 'without subscribers (DDS sends nothing)')
         print(f"rtf 0, {who}: {fast['sim_s']:.1f} sim s in {fast['wall_s']:.2f} s wall -> largest "
