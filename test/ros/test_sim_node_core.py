@@ -58,7 +58,9 @@ def test_sim_node_core_navsat_fix_on_the_pad_is_the_launch_site(harness, real_fa
 
 
 def test_sim_node_core_spin_command_1hz_reaches_2pi_roll_rate(harness, real_factory):
-    node = harness.sim_node(real_factory, real_time_factor=0.0, initial_spin_rad_s=0.0)
+    # The IMU at the physics rate: its last sample is stamped with the time the node paused at.
+    node = harness.sim_node(real_factory, real_time_factor=0.0, initial_spin_rad_s=0.0,
+                            physics_rate_hz=500.0, imu_rate_hz=500.0)
     imu = harness.collect(topics.IMU_TOPIC, Imu, qos.subscriber_qos('sensor', 1000))
     spin_pub = harness.probe.create_publisher(Float64, topics.SPIN_COMMAND_TOPIC, qos.COMMAND_QOS)
     assert harness.spin_until(lambda: spin_pub.get_subscription_count() > 0
@@ -70,7 +72,11 @@ def test_sim_node_core_spin_command_1hz_reaches_2pi_roll_rate(harness, real_fact
     t_cmd = node.simulator.t_s
     assert harness.spin_until(lambda: node.simulator.t_s > t_cmd + 1.0, 20.0)
     node.paused = True
-    assert harness.spin_until(lambda: len(imu) == node.published[topics.IMU_TOPIC], 20.0)
+    # As fast as possible a busy reader may lose samples the writer's history has dropped; the
+    # last one, which the test reads, always arrives (reliable).
+    t_end_ns = round(node.simulator.t_s * 1e9)
+    assert harness.spin_until(lambda: imu and abs(
+        imu[-1].header.stamp.sec * 10**9 + imu[-1].header.stamp.nanosec - t_end_ns) < 1000, 20.0)
     # Held spin mode: the commanded rate is the body roll rate, seen by the gyro about FLU x.
     assert imu[-1].angular_velocity.x == pytest.approx(2.0 * math.pi, rel=1e-3)
 
