@@ -142,8 +142,9 @@ def bench_core(overrides: dict, sim_seconds: float) -> float:
     stream is due (what sim_node computes before any message exists)."""
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.interface import params
-    from aerobee_sim.simulation.simulator import Simulator
     from aerobee_sim.ros.sim_publisher import StepperOutput
+    from aerobee_sim.simulation.realtime import instant_state
+    from aerobee_sim.simulation.simulator import Simulator
     settings = params.validate(overrides)
     schedule = params.stream_schedule(settings)
     light = frozenset(StepperOutput.motion_streams)
@@ -155,38 +156,36 @@ def bench_core(overrides: dict, sim_seconds: float) -> float:
         sim.step(dt)
         n += 1
         due = schedule.due(n)
-        if due:      # the state the stepper hands out (realtime.RealTimeStepper._step_once)
-            sim.motion() if light.issuperset(due) else sim.snapshot()
+        if due:      # the state the stepper hands out
+            instant_state(sim, due, light)
     return (time.process_time() - cpu0) / sim.t_s
 
 
 def _timed_simulator_factory(totals: dict):
     """A ``SimNode`` simulator factory whose ``Simulator`` adds the CPU time (this thread's) of
-    each ``step`` and ``snapshot`` call to ``totals['core_cpu_s']``: the core's share of the run."""
+    each ``step``, ``snapshot`` and ``motion`` call to ``totals['core_cpu_s']``: the core's share
+    of the run (a call made inside another, ``motion`` falling back to ``snapshot``, once)."""
     from aerobee_sim.simulation.simulator import Simulator
     clock = time.thread_time
+    depth = [0]
+
+    def timed(method):
+        def call(self, *args):
+            if depth[0]:
+                return method(self, *args)
+            depth[0] += 1
+            t0 = clock()
+            try:
+                return method(self, *args)
+            finally:
+                totals['core_cpu_s'] += clock() - t0
+                depth[0] -= 1
+        return call
 
     class TimedSimulator(Simulator):
-        def step(self, dt_s):
-            t0 = clock()
-            try:
-                return super().step(dt_s)
-            finally:
-                totals['core_cpu_s'] += clock() - t0
-
-        def snapshot(self):
-            t0 = clock()
-            try:
-                return super().snapshot()
-            finally:
-                totals['core_cpu_s'] += clock() - t0
-
-        def motion(self):
-            t0 = clock()
-            try:
-                return super().motion()
-            finally:
-                totals['core_cpu_s'] += clock() - t0
+        step = timed(Simulator.step)
+        snapshot = timed(Simulator.snapshot)
+        motion = timed(Simulator.motion)
 
     def factory(scenario, auto_launch):
         return TimedSimulator(scenario, auto_launch=auto_launch)
@@ -284,6 +283,7 @@ def _core_ticker(overrides: dict, tick_hz: float, totals: dict):
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.interface import params
     from aerobee_sim.ros.sim_publisher import StepperOutput
+    from aerobee_sim.simulation.realtime import instant_state
     settings = params.validate(overrides)
     schedule = params.stream_schedule(settings)
     light = frozenset(StepperOutput.motion_streams)
@@ -300,7 +300,7 @@ def _core_ticker(overrides: dict, tick_hz: float, totals: dict):
             n[0] += 1
             due = schedule.due(n[0])
             if due:
-                sim.motion() if light.issuperset(due) else sim.snapshot()
+                instant_state(sim, due, light)
     return tick
 
 
@@ -309,6 +309,7 @@ def bench_publish_path(sim_seconds: float = 20.0, passes: int = 5) -> None:
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.interface import params
     from aerobee_sim.ros.sim_publisher import StatePublisher, StepperOutput
+    from aerobee_sim.simulation.realtime import instant_state
     from aerobee_sim.sensors.suite import SensorSuite
     from aerobee_sim.simulation.simulator import Simulator
 
@@ -331,7 +332,7 @@ def bench_publish_path(sim_seconds: float = 20.0, passes: int = 5) -> None:
             n += 1
             due = schedule.due(n)
             if due:
-                states.append((sim.motion() if light.issuperset(due) else sim.snapshot(), due))
+                states.append((instant_state(sim, due, light), due))
         spec = params.sensor_suite_spec(settings)
         streams = StatePublisher(DropNode(), settings, SensorSuite(spec),
                                  ('odom', 'base_link', 'imu_link'))

@@ -445,26 +445,26 @@ class KindSink(Sink):
 
 
 class MotionSink(KindSink):
-    motion_streams = ('clock', 'imu')
+    motion_streams = ('clock', 'imu')     # odom not among them here: its instants get snapshots
 
 
 def test_an_instant_with_only_motion_streams_due_gets_the_motion_state_and_others_the_snapshot():
-    """IMU at 400 Hz, odom at 100 Hz over 0.1 s: the 41 instants from t = 0 to the impact; three
+    """IMU at 400 Hz, odom at 100 Hz to an impact at step 39: the 40 instants from t = 0; three
     in four carry only the IMU (the motion state), the rest odom too (the snapshot), and the
-    impact instant ends every stream with a snapshot; an output that declares no motion
-    streams gets snapshots only."""
+    impact instant, where the IMU alone would be due, ends every stream with a snapshot; an
+    output that declares no motion streams gets snapshots only."""
     schedule = StreamSchedule.of_rates(400.0, [('imu', 400.0), ('odom', 100.0)])
     for sink, expect_motion in ((MotionSink(), True), (KindSink(), False)):
         clock = FakeClock()
-        sim = MotionSim(clock, t_impact_s=0.1)
+        sim = MotionSim(clock, t_impact_s=0.0975)       # step 39: the IMU alone would be due
         stepper = RealTimeStepper(sim, StepperConfig(dt_s=0.0025, decimation=1, streams=schedule,
                                                      real_time_factor=0.0, period_s=0.01),
                                   sink, clock=clock)
         while not stepper.halted:
             clock.t += 0.01
             stepper.tick()
-        assert len(sink.kinds) == 41
-        assert sum(1 for streams, _ in sink.kinds if streams == ('imu',)) == 30
+        assert len(sink.kinds) == 40
+        assert sum(1 for streams, _ in sink.kinds if streams == ('imu',)) == 29
         for streams, kind in sink.kinds:
             light = streams == ('imu',) and expect_motion
             assert kind == ('motion' if light else 'snapshot'), streams
@@ -472,17 +472,23 @@ def test_an_instant_with_only_motion_streams_due_gets_the_motion_state_and_other
 
 
 def test_the_motion_state_has_the_snapshot_values_of_its_instant():
-    """``Simulator.motion`` in flight gives the same IMU inputs as ``Simulator.snapshot`` of
-    the same instant (within rounding: the same equations, one evaluation each)."""
+    """``Simulator.motion`` on the tower and in free flight gives the IMU inputs of
+    ``Simulator.snapshot`` of the same instant, and it is the snapshot itself before launch."""
     from aerobee_sim.config import default_scenario_path, load_scenario
     from aerobee_sim.simulation.outputs import Motion
     from aerobee_sim.simulation.simulator import Simulator
+    held = Simulator(load_scenario(default_scenario_path()), auto_launch=False)
+    held.step(0.0025)
+    assert not isinstance(held.motion(), Motion)
     sim = Simulator(load_scenario(default_scenario_path()))
-    while sim.t_s < 1.0:       # past the tower (its rail reaction) into free flight
+    phases = set()
+    for k in range(1, 1601):             # 4 s: the rail (its reaction), then free flight
         sim.step(0.0025)
-        if abs(sim.t_s % 0.25) < 1e-9 or sim.t_s < 0.01:
-            motion, snap = sim.motion(), sim.snapshot()
-            assert isinstance(motion, Motion)
-            for name in Motion.__slots__:
-                assert getattr(motion, name) == pytest.approx(getattr(snap, name), rel=1e-12,
-                                                              abs=1e-12), name
+        if k % 100:
+            continue
+        motion, snap = sim.motion(), sim.snapshot()
+        assert isinstance(motion, Motion)
+        phases.add(sim.phase)
+        for name in Motion.__slots__:
+            assert getattr(motion, name) == getattr(snap, name), name
+    assert phases == {'tower', 'free'}

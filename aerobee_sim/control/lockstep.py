@@ -119,7 +119,7 @@ class LockstepControl:
         # qbar's is not in yet. Not per odom sample: air data may be published at a lower rate.
         self._qbar_seq = self._mach_seq = 0     # run on across resets
         self._mach = math.nan
-        self._qbar: tuple[int, float] = (-1, math.nan)
+        self._qbar: tuple[int, float] = (-1, math.nan)      # (stamp, qbar) of the last tick
         self._odom: Optional[tuple] = None      # (stamp, t, v_frd, w_frd, roll) awaiting
         self._clear()
 
@@ -129,7 +129,9 @@ class LockstepControl:
 
     def _clear(self) -> None:
         self._roll = RollIntegrator()
-        self._odom = None       # an instant of the run before a reset is not commanded
+        # an instant of the run before a reset is not commanded (the air data are kept: the new
+        # run's first tick publishes them before the odom and imu that show the reset)
+        self._odom = None
         self._imu: tuple[int, Vec3, float] = (-1, (math.nan,) * 3, math.nan)
         self._last_t: dict = {'odom': None, 'imu': None}
 

@@ -221,8 +221,9 @@ _FROM_SCENARIO = ' (NaN = from the scenario file)'
 SPECS: tuple[ParamSpec, ...] = (
     # --- scenario --------------------------------------------------------------------------------
     ParamSpec('scenario', 'string', '',
-              'Scenario YAML: a path (absolute, or relative to the working directory) or a '
-              "shipped scenario's name (aerobee150a_two_stage); default (and '') = "
+              'Scenario YAML: a path (absolute, or relative to the working directory or to the '
+              "package's config/scenarios) or a shipped scenario's name (aerobee150a_two_stage); "
+              "default (and '') = "
               'config/scenarios/nonrolling_1hz.yaml',
               change=Change.NOT_IN_FLIGHT),
     ParamSpec('frame', 'string', '',
@@ -483,14 +484,19 @@ class Settings:
 
 def _resolve_scenario(text: str) -> Path:
     """The scenario file of a ``scenario`` parameter: '' = the default, else a path (absolute,
-    or relative to the working directory) or a shipped scenario's name, as the launch file and
-    the Python API take it (``paths.resolve_input``)."""
+    or relative to the working directory, config/scenarios or config) or a shipped
+    scenario's name, as the launch file and the Python API take it (``paths.resolve_input``)."""
     from aerobee_sim.errors import ConfigError
-    from aerobee_sim.paths import resolve_input
+    from aerobee_sim.paths import config_dir, resolve_input
     if text.strip() == '':
         return Path(default_scenario_path())
+    path = Path(text.strip()).expanduser()
+    if not path.is_absolute() and not path.exists():
+        for candidate in (config_dir() / 'scenarios' / path, config_dir() / path):
+            if candidate.is_file():         # a path under the package's config folders
+                return candidate.resolve()
     try:
-        path = Path(resolve_input(Path(text.strip()).expanduser(), 'scenarios'))
+        path = Path(resolve_input(path, 'scenarios'))
     except ConfigError as err:
         raise ParameterError('scenario', str(err)) from None
     if not path.is_file():
@@ -534,6 +540,12 @@ def _sim_cross_check(v: Values) -> None:
         raise ParameterError('control_period_s', f"control_period_s * publish_rate_hz = "
                              f"{v['control_period_s'] * v['publish_rate_hz']:g} is not a whole "
                              'number >= 1 (the lock-step waits at published ticks)')
+    if v['lockstep_control'] and not v['reliable_streams']:
+        # The controller matches air/mach (std_msgs/Float64, no stamp) to its tick by count: a
+        # sample lost to best effort would hold the lock-step for good.
+        raise ParameterError('reliable_streams', 'lockstep_control needs reliable_streams '
+                             'true: the controller pairs each air/mach sample with the '
+                             'dynamic pressure of its tick by count (Float64 has no stamp)')
 
 
 #: sim_node's parameter kit.

@@ -440,9 +440,10 @@ class StepperOutput:
     (``realtime.StateRefused``), which then publishes an error event and halts."""
 
     #: The streams whose messages read only the fields of the core's ``outputs.Motion`` (the
-    #: stamp, the attitude, the IMU's inputs and the finiteness check of publish_state): at an
-    #: instant where only these are due the core hands out its cheaper motion state.
-    motion_streams = ('clock', 'imu')
+    #: stamp, the position, the attitude, the body velocity and rates, the IMU's inputs): at an
+    #: instant where only these are due the core hands out its cheaper motion state
+    #: (test/ros/test_publish_motion.py checks the messages are the snapshot's).
+    motion_streams = ('clock', 'imu', 'odom')
 
     def __init__(self, streams: StatePublisher, logger: Any) -> None:
         self._streams = streams

@@ -53,6 +53,15 @@ _RATIO_TOL = 1e-9
 _MAX_CYCLE = 10000
 
 
+def instant_state(sim: Any, due: tuple[str, ...], light: frozenset) -> Any:
+    """The state handed out at an instant where the streams ``due`` are: the simulator's
+    ``motion()`` when every one is among the ``light`` streams (an output's
+    ``motion_streams``), else its ``snapshot()``."""
+    if light and light.issuperset(due):
+        return sim.motion()
+    return sim.snapshot()
+
+
 class StateRefused(Exception):
     """Raised by ``Output.state`` for a state that cannot be handed on (non-finite): the stepper
     stops with an error event instead."""
@@ -418,7 +427,8 @@ class RealTimeStepper:
     Parameters
     ----------
     sim : Simulator
-        ``step(dt) -> events``, ``snapshot()``, ``reset()``, ``launch()``, ``t_s``, ``launched``,
+        ``step(dt) -> events``, ``snapshot()`` (and optionally ``motion()``, see
+        ``instant_state``), ``reset()``, ``launch()``, ``t_s``, ``launched``,
         ``finished``, ``failed`` (``failure``: why).
     config : StepperConfig
     output : Output
@@ -547,9 +557,8 @@ class RealTimeStepper:
 
     def _restart(self) -> None:
         # The cheaper motion state where the output and the simulator both have it.
-        streams = getattr(self.output, 'motion_streams', ())
-        self._motion = (getattr(self.sim, 'motion', None), frozenset(streams)) \
-            if streams and hasattr(self.sim, 'motion') else None
+        self._light = frozenset(getattr(self.output, 'motion_streams', ())) \
+            if hasattr(self.sim, 'motion') else frozenset()
         self._halted = False
         self._error_published = False
         self._steps = 0
@@ -698,9 +707,7 @@ class RealTimeStepper:
         # instant (impact) ends every stream.
         due = cfg.streams.names if (sim.finished or terminal) else cfg.streams.due(self._steps)
         if not failed and due:
-            motion = self._motion
-            self._publish_state(motion[0]() if motion and motion[1].issuperset(due)
-                                else sim.snapshot(), due)
+            self._publish_state(instant_state(sim, due, self._light), due)
         if not (failed or sim.finished or terminal):
             return True
         self._halted = True

@@ -39,7 +39,14 @@ def test_params_scenario_takes_a_shipped_name_as_the_launch_file_does(tmp_path):
     assert params.validate({'scenario': str(mine)}).scenario_path == mine.resolve()
     with pytest.raises(ParameterError) as info:
         params.validate({'scenario': 'aerobee150a_two_stag'})
-    assert info.value.name == 'scenario' and 'aerobee150a_two_stage' in str(info.value)
+    assert info.value.name == 'scenario'
+    assert "did you mean 'aerobee150a_two_stage'" in str(info.value)
+    # a path under the package's config folder, as before
+    assert params.validate({'scenario': 'scenarios/aerobee150a_two_stage.yaml'}) \
+        .scenario_path == shipped.resolve()
+    assert params.validate({'physics_rate_hz': 50.0, 'publish_rate_hz': 50.0,
+                            'imu_rate_hz': 50.0, 'odom_rate_hz': 50.0, 'air_data_rate_hz': 50.0,
+                            'navsat_rate_hz': 10.0, 'clock_rate_hz': 50.0}).physics_dt_s == 0.02
 
 
 @pytest.mark.parametrize('values, name', [
@@ -57,6 +64,10 @@ def test_params_scenario_takes_a_shipped_name_as_the_launch_file_does(tmp_path):
     ({'imu_noise_seed': -3}, 'imu_noise_seed'),
     ({'scenario': '/no/such/scenario.yaml'}, 'scenario'),
     ({'physics_rate': 1000.0}, 'physics_rate'),
+    ({'physics_rate_hz': 49.0, 'publish_rate_hz': 49.0, 'imu_rate_hz': 49.0,
+      'odom_rate_hz': 49.0, 'air_data_rate_hz': 49.0, 'navsat_rate_hz': 49.0,
+      'clock_rate_hz': 49.0}, 'physics_rate_hz'),                 # below the 50 Hz floor
+    ({'lockstep_control': True, 'reliable_streams': False}, 'reliable_streams'),
 ])
 def test_params_validate_bad_value_names_the_parameter(values, name):
     with pytest.raises(ParameterError) as info:
