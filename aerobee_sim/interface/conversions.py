@@ -67,11 +67,7 @@ def flu_to_frd(v_flu: Sequence[float]) -> Vec3:
 # The quaternion algebra is the core's (thesis eq 2.12-2.13); only the ROS-side helpers live here.
 quat_multiply = quaternion.multiply
 quat_rotate = quaternion.rotate
-
-
-def quat_conjugate(q: Sequence[float]) -> Quat:
-    """Conjugate (the inverse rotation for a unit quaternion), scalar first."""
-    return (float(q[0]), -float(q[1]), -float(q[2]), -float(q[3]))
+quat_conjugate = quaternion.conjugate
 
 
 def quat_normalize(q: Sequence[float]) -> Quat:

@@ -368,17 +368,13 @@ class StatePublisher:
         published[topics.TWIST_TOPIC] += 1
 
         pose = self._msg_pose.pose
-        p, o = pose.position, pose.orientation
-        p.x, p.y, p.z = position
-        o.x, o.y, o.z, o.w = q_ros
+        _set_pose(pose.position, pose.orientation, position, q_ros)
         self.pub_pose.publish(self._msg_pose)
         published[topics.POSE_TOPIC] += 1
 
         if self.pub_tf is not None:
             tf = self._msg_transform.transform
-            t, r = tf.translation, tf.rotation
-            t.x, t.y, t.z = position
-            r.x, r.y, r.z, r.w = q_ros
+            _set_pose(tf.translation, tf.rotation, position, q_ros)
             self.pub_tf.publish(self._msg_tf)
             published[topics.TF_TOPIC] += 1
 
@@ -389,9 +385,7 @@ class StatePublisher:
     @staticmethod
     def _fill_odom(odom: Any, position: Any, q_ros: Any, v_flu: Any, omega_flu: Any) -> None:
         pose, twist = odom.pose.pose, odom.twist.twist
-        p, o = pose.position, pose.orientation
-        p.x, p.y, p.z = position
-        o.x, o.y, o.z, o.w = q_ros
+        _set_pose(pose.position, pose.orientation, position, q_ros)
         lin, ang = twist.linear, twist.angular
         lin.x, lin.y, lin.z = v_flu
         ang.x, ang.y, ang.z = omega_flu
@@ -470,6 +464,13 @@ class StepperOutput:
             self._logger.warning(message)
         else:
             self._logger.info(message)
+
+
+def _set_pose(point: Any, quaternion: Any, position: Any, q_xyzw: Any) -> None:
+    """A Point / Vector3 and a Quaternion field set to an ENU position and an xyzw rotation
+    (the pose of odom and pose, the transform of /tf)."""
+    point.x, point.y, point.z = position
+    quaternion.x, quaternion.y, quaternion.z, quaternion.w = q_xyzw
 
 
 def event_state(snap: Any) -> dict[str, Any]:

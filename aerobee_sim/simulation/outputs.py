@@ -90,9 +90,11 @@ def snapshot(model, t: float, x, u, phase: str, derivative=None) -> Snapshot:
 
 
 def _motion(model, x, u, phase: str, derivative) -> tuple:
-    """The motion an IMU sample reads, from the state and its ``(xdot, aux)``: (position wrt E,
-    site-NED position, v_body wrt E (FRD), unit q_e_from_body, omega_body wrt E, q_ned_from_body,
-    specific force (FRD), omega_body wrt inertial space (FRD))."""
+    """The motion of state ``x`` from its ``(xdot, aux)``: (position in the Earth model's axes
+    [m], site-NED position [m], v_body wrt E (FRD) [m/s], unit q_e_from_body, omega_body wrt E
+    (FRD) [rad/s], unit q_ned_from_body, specific force f = (non-gravitational force) / m (FRD)
+    [m/s^2], omega_body wrt inertial space (FRD) [rad/s]): what an IMU at the CG, odom and the
+    pose read."""
     xdot, aux = derivative
     ld = aux.loads
     pos_e, v_body, q_body, omega_body = model.dynamics.kinematics(x, u)
@@ -142,11 +144,11 @@ def _full(model, t: float, x, u, phase: str, derivative, motion: tuple) -> Snaps
 
 
 class Motion:
-    """The motion an IMU sample reads at one instant: the :class:`Snapshot` fields ``t_s``,
-    ``position_ned_m``, ``v_body_m_s``, ``q_ned_from_body``, ``omega_body_rad_s``,
-    ``specific_force_body_m_s2`` and ``omega_inertial_body_rad_s``, with the snapshot's values
-    (the same ``_motion``), at a fraction of its cost: what a real-time driver hands out at an
-    instant where only the IMU is due."""
+    """The motion at one instant: the :class:`Snapshot` fields ``t_s``, ``position_ned_m``,
+    ``v_body_m_s``, ``q_ned_from_body``, ``omega_body_rad_s``, ``specific_force_body_m_s2`` and
+    ``omega_inertial_body_rad_s`` (units and frames as there), with the snapshot's values (the
+    same ``_motion``), at a fraction of its cost: what a real-time driver hands out at an
+    instant where only streams reading these are due (``realtime.instant_state``)."""
 
     __slots__ = ('t_s', 'position_ned_m', 'v_body_m_s', 'q_ned_from_body', 'omega_body_rad_s',
                  'specific_force_body_m_s2', 'omega_inertial_body_rad_s')

@@ -149,7 +149,7 @@ class Simulator:
         return snapshot(self.model, self.t_s, self.y, self.u, self.phase, self._derivative())
 
     def motion(self) -> Motion | Snapshot:
-        """The motion now (``outputs.Motion``: the fields an IMU sample reads, the snapshot's
+        """The motion now (``outputs.Motion``: the IMU, odom and pose fields, the snapshot's
         values); on the tower before launch, after the separation and at impact, the snapshot."""
         if self.phase in ('separated', 'impact') or not self.launched:
             return self.snapshot()
