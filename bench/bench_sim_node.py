@@ -30,9 +30,15 @@ stepper's own work around the steps (``realtime.RealTimeStepper`` at factor 0 on
 s, handing the states to an output that drops them): its CPU less that of the
 ``Simulator.step``, ``snapshot`` and ``motion`` calls it makes.
 
+``--against CHECKOUT`` compares the free run (rtf 0, every stream at 100 Hz, a subscriber of
+every stream) of this checkout with another one's, each in a process of its own with its own
+package on ``PYTHONPATH`` and its own bench: a git worktree of an earlier commit
+(``git worktree add ../before <commit>``). ``--repeats N`` rounds, the order alternating.
+
 Run: ``.venv/bin/python bench/bench_sim_node.py [--rt-seconds 10] [--fast-seconds 10]``,
-``.venv/bin/python bench/bench_sim_node.py --streams [--rt-seconds 10] [--repeats 5]`` or
-``.venv/bin/python bench/bench_sim_node.py --publish-path``
+``.venv/bin/python bench/bench_sim_node.py --streams [--rt-seconds 10] [--repeats 5]``,
+``.venv/bin/python bench/bench_sim_node.py --publish-path`` or
+``.venv/bin/python bench/bench_sim_node.py --against ../before --repeats 20``
 (sets LOCALHOST discovery and a domain id of its own unless given).
 """
 from __future__ import annotations
@@ -416,9 +422,71 @@ def bench_streams(wall_seconds: float, executor_kind: str, repeats: int = 1) -> 
               flush=True)
 
 
+#: One free run of a checkout's sim_node, in a process of its own (``--against``): argv is the
+#: checkout's bench_sim_node.py and the wall seconds; every stream at 100 Hz (the first
+#: configuration of ``STREAM_CONFIGS`` where the checkout has per-stream rates, its defaults
+#: before them), the plain simulator, a subscriber of every stream; prints one JSON line.
+_FREE_RUN = """
+import importlib.util, inspect, json, sys
+spec = importlib.util.spec_from_file_location('bench_sim_node', sys.argv[1])
+bench = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(bench)
+params = inspect.signature(bench.bench_node).parameters
+kwargs = {}
+if 'overrides' in params:
+    kwargs['overrides'] = dict(next(iter(bench.STREAM_CONFIGS.values())))
+if 'time_core' in params:
+    kwargs['time_core'] = False
+r = bench.bench_node(0.0, float(sys.argv[2]), subscriber=True, **kwargs)
+print(json.dumps({k: r[k] for k in ('factor', 'cpu_per_sim_s', 'sim_s')}))
+"""
+
+
+def _free_run(checkout: str, wall_seconds: float) -> dict:
+    """``_FREE_RUN`` for the package of ``checkout`` (its own bench, its own subscriber)."""
+    import json
+    env = dict(os.environ, PYTHONPATH=checkout)
+    out = subprocess.run([sys.executable, '-c', _FREE_RUN,
+                          os.path.join(checkout, 'bench', 'bench_sim_node.py'), str(wall_seconds)],
+                         env=env, cwd=checkout, capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def bench_against(other: str, wall_seconds: float, repeats: int) -> None:
+    """The ``--against`` comparison: the free run of this checkout and of ``other``, interleaved
+    (A B, then B A in the next round, so a drift of the machine weighs on both), ``repeats``
+    rounds; per round the factors, then medians, means and how many rounds each was faster."""
+    import statistics
+    this = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    other = os.path.abspath(other)
+    rows = []
+    for round_ in range(1, repeats + 1):
+        order = (this, other) if round_ % 2 else (other, this)
+        got = {checkout: _free_run(checkout, wall_seconds) for checkout in order}
+        a, b = got[this], got[other]
+        rows.append((a['factor'], b['factor'], a['cpu_per_sim_s'], b['cpu_per_sim_s']))
+        print(f"round {round_}: this {a['factor']:.2f}x ({a['cpu_per_sim_s'] * 1e3:.1f} ms CPU "
+              f"per sim s over {a['sim_s']:.1f} sim s), other {b['factor']:.2f}x "
+              f"({b['cpu_per_sim_s'] * 1e3:.1f} ms over {b['sim_s']:.1f} sim s); load average "
+              f"{os.getloadavg()[0]:.2f}", flush=True)
+    fa, fb, ca, cb = zip(*rows)
+    ratios = sorted(x / y for x, y in zip(fa, fb))
+    print(f'{repeats} rounds: factor median this {statistics.median(fa):.2f}x, other '
+          f'{statistics.median(fb):.2f}x (means {statistics.mean(fa):.2f}, '
+          f'{statistics.mean(fb):.2f}); CPU per sim s median this '
+          f'{statistics.median(ca) * 1e3:.1f} ms, other {statistics.median(cb) * 1e3:.1f} ms; '
+          f'this / other per round: median {statistics.median(ratios):.3f}, range '
+          f'{ratios[0]:.3f}-{ratios[-1]:.3f}, this faster in {sum(r > 1.0 for r in ratios)} '
+          f'of {repeats}')
+
+
 def bench_node(rtf: float, wall_seconds: float, executor_kind: str = 'events',
                subscriber: bool = True, best_effort: bool = False,
-               overrides: dict | None = None) -> dict:
+               overrides: dict | None = None, time_core: bool = True) -> dict:
+    """sim_node at ``rtf`` for ``wall_seconds`` after launch, with ``overrides``; a subscriber
+    of every stream in a child process unless ``subscriber`` is false. ``time_core``: the
+    simulator is wrapped to time its calls (``core_cpu_per_sim_s``); off, it is the plain one a
+    user runs (``core_cpu_per_sim_s`` is NaN)."""
     import rclpy
     from rclpy.parameter import Parameter
     from aerobee_sim.ros.sim_node import SimNode, make_executor
@@ -430,8 +498,8 @@ def bench_node(rtf: float, wall_seconds: float, executor_kind: str = 'events',
     context = rclpy.context.Context()
     rclpy.init(context=context)
     totals = {'core_cpu_s': 0.0}
-    node = SimNode(simulator_factory=_timed_simulator_factory(totals),
-                   context=context, parameter_overrides=[
+    factory = _timed_simulator_factory(totals) if time_core else None
+    node = SimNode(simulator_factory=factory, context=context, parameter_overrides=[
         Parameter('real_time_factor', value=rtf), Parameter('auto_launch', value=False),
         Parameter('reliable_streams', value=not best_effort)]
         + [Parameter(k, value=v) for k, v in (overrides or {}).items()])
@@ -481,7 +549,8 @@ def bench_node(rtf: float, wall_seconds: float, executor_kind: str = 'events',
     jitter = [abs(dt - period) for dt in intervals]
     result = {'rtf': rtf, 'sim_s': sim_s, 'wall_s': wall, 'factor': sim_s / wall,
               'cpu_per_sim_s': cpu / sim_s if sim_s else float('nan'),
-              'core_cpu_per_sim_s': core_cpu / sim_s if sim_s else float('nan'),
+              'core_cpu_per_sim_s': (core_cpu / sim_s if sim_s and time_core
+                                     else float('nan')),
               'cpu_share_at_rtf': cpu / wall, 'odom_rate_hz': published / wall,
               'messages_per_s': messages / wall,
               'jitter_p50_ms': _percentile(jitter, 50) * 1e3,
@@ -508,14 +577,25 @@ def main() -> int:
                              '(0 every stream at 100 Hz, 1 IMU 400 / odom 100 / air + navsat '
                              '10 Hz, 2 the defaults; default 2)')
     parser.add_argument('--repeats', type=int, default=1,
-                        help='--streams: rounds over the configurations (medians reported)')
+                        help='--streams, --against: rounds (medians reported)')
     parser.add_argument('--publish-path', action='store_true',
                         help="time StatePublisher.publish_state alone without DDS, per "
                              'configuration of STREAM_CONFIGS')
+    parser.add_argument('--against', metavar='CHECKOUT', default=None,
+                        help='free runs (rtf 0, every stream at 100 Hz, a subscriber of every '
+                             'stream) of this checkout and of another (a git worktree of an '
+                             'earlier commit), interleaved, --repeats rounds')
     parser.add_argument('--subscriber', type=float, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.subscriber is not None:
         _subscriber_main(args.subscriber, args.best_effort)
+        return 0
+    if args.against:
+        print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, default scenario, free runs of '
+              f'{args.fast_seconds:g} s wall; {os.cpu_count()} CPUs; load average '
+              f'{os.getloadavg()[0]:.2f}', flush=True)
+        bench_against(args.against, args.fast_seconds, args.repeats)
+        print(f'load average after: {os.getloadavg()[0]:.2f}')
         return 0
     if args.publish_path:
         print(f'default scenario, first 20 sim s; {os.cpu_count()} CPUs; load average '
@@ -547,7 +627,7 @@ def main() -> int:
     print(f"  {rt['subscriber']}")
     for with_sub in (False, True):
         fast = bench_node(0.0, args.fast_seconds, args.executor, subscriber=with_sub,
-                          best_effort=args.best_effort, overrides=rates)
+                          best_effort=args.best_effort, overrides=rates, time_core=False)
         who = ('with a Python subscriber of every stream in another process' if with_sub
                else 'without subscribers (DDS sends nothing)')
         print(f"rtf 0, {who}: {fast['sim_s']:.1f} sim s in {fast['wall_s']:.2f} s wall -> largest "

@@ -107,38 +107,43 @@ class Gnss:
         self.spec = spec
         t = spec.correlation_time_s
         self._phi = math.exp(-1.0 / (spec.rate_hz * t)) if t > 0.0 else 0.0
-        self._sigma = np.array([spec.horizontal_std_m, spec.horizontal_std_m,
-                                spec.vertical_std_m])
+        h, v = spec.horizontal_std_m, spec.vertical_std_m
+        self._sigma = (h, h, v)
+        # the innovation's scale per axis, sigma sqrt(1 - phi^2)
+        self._drive = tuple(s * math.sqrt(1.0 - self._phi ** 2) for s in self._sigma)
+        self._covariance = spec.covariance_enu_m2
         self.reset()
 
     def reset(self) -> None:
         """Restart the noise stream at the seed (the next fix is fix 0 again)."""
         self._gen = np.random.Generator(np.random.PCG64(self.spec.seed))
-        self._e: Optional[np.ndarray] = None
+        self._e: Optional[tuple[float, float, float]] = None
 
     @property
     def error_enu_m(self) -> Optional[np.ndarray]:
         """The position error of the last fix, East, North, Up [m] (None before the first)."""
-        return None if self._e is None else self._e.copy()
+        return None if self._e is None else np.array(self._e)
 
     def measure(self, lat_rad: float, lon_rad: float, h_m: float,
                 v_ned_m_s: Sequence[float]) -> GnssFix:
         """One fix (one call per 1 / rate_hz) from the true geodetic position of the antenna
         (WGS84 latitude, longitude [rad], ellipsoidal height [m]) and its ground velocity."""
         spec = self.spec
-        z = self._gen.standard_normal(3)
+        z1, z2, z3 = self._gen.standard_normal(3).tolist()
         if self._e is None:
-            e = self._sigma * z
+            s1, s2, s3 = self._sigma
+            e = (s1 * z1, s2 * z2, s3 * z3)
         else:
-            e = self._phi * self._e + self._sigma * math.sqrt(1.0 - self._phi ** 2) * z
+            phi, (e1, e2, e3), (d1, d2, d3) = self._phi, self._e, self._drive
+            e = (phi * e1 + d1 * z1, phi * e2 + d2 * z2, phi * e3 + d3 * z3)
         self._e = e
-        speed = math.sqrt(sum(float(v) ** 2 for v in v_ned_m_s))
+        vn, ve, vd = v_ned_m_s
+        speed = math.sqrt(vn * vn + ve * ve + vd * vd)
         if ((spec.max_speed_m_s is not None and speed > spec.max_speed_m_s)
                 or (spec.max_height_m is not None and h_m > spec.max_height_m)):
             nan = math.nan
-            return GnssFix(False, nan, nan, nan, spec.covariance_enu_m2)
-        east, north, up = (float(x) for x in e)
+            return GnssFix(False, nan, nan, nan, self._covariance)
+        east, north, up = e
         lat = lat_rad + north / (meridian_radius_m(lat_rad) + h_m)
         lon = lon_rad + east / ((prime_vertical_radius_m(lat_rad) + h_m) * math.cos(lat_rad))
-        return GnssFix(True, math.degrees(lat), math.degrees(lon), h_m + up,
-                       spec.covariance_enu_m2)
+        return GnssFix(True, math.degrees(lat), math.degrees(lon), h_m + up, self._covariance)

@@ -203,7 +203,9 @@ class Simulator:
             return
         rhs = self._rhs(self.phase)
         y1 = rk4_step(rhs, t0, y0, h, self._derivative()[0])
-        if not all(math.isfinite(v) for v in y1):
+        # a finite sum means every component is finite (NaN and inf propagate); only a
+        # non-finite sum (or an overflow of huge finite ones) needs the component check
+        if not math.isfinite(sum(y1)) and not all(math.isfinite(v) for v in y1):
             self.failed = True
             self.failure = f'state became non-finite at t = {t_target:.6f} s'
             out.append(self._event('error', t0, self.failure, y0))
