@@ -107,3 +107,26 @@ def test_a_failure_while_finishing_is_one_line_and_status_1():
     assert 'Traceback' not in proc.stderr, proc.stderr[-2000:]
     assert 'finish_fails: failed while finishing: OSError: [Errno 28] No space left on device' \
         in proc.stderr
+
+
+#: What the console script ``sim_node`` (setup.py's entry point) runs.
+_CONSOLE_SCRIPT = 'import sys; from aerobee_sim.ros.entry import sim_node; sys.exit(sim_node())'
+
+
+@pytest.mark.skipif(not Path('/proc/self/maps').exists(), reason='reads /proc/<pid>/maps')
+def test_ctrl_c_while_importing_rclpy_is_one_line_and_status_0():
+    import signal
+    import time
+    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    proc = subprocess.Popen([sys.executable, '-c', _CONSOLE_SCRIPT], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+    maps = Path(f'/proc/{proc.pid}/maps')
+    deadline = time.monotonic() + 30.0
+    # rclpy's C extension is mapped: the process is importing rclpy, before any handler of ours
+    while 'rclpy' not in maps.read_text() and time.monotonic() < deadline:
+        time.sleep(0.002)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err[-2000:]
+    assert 'Traceback' not in err and 'KeyboardInterrupt' not in err, err[-2000:]
+    assert err.strip().splitlines()[-1] == 'sim_node: stopped while starting (SIGINT)', err
