@@ -559,6 +559,15 @@ def bench_node(rtf: float, wall_seconds: float, executor_kind: str = 'events',
     return result
 
 
+def _run_mode(header: str, run) -> int:
+    """One of the comparisons: ``header`` with the machine's CPUs and load, ``run()``, the load
+    after."""
+    print(f'{header}; {os.cpu_count()} CPUs; load average {os.getloadavg()[0]:.2f}', flush=True)
+    run()
+    print(f'load average after: {os.getloadavg()[0]:.2f}')
+    return 0
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--rt-seconds', type=float, default=10.0, help='wall seconds at rtf 1')
@@ -590,28 +599,18 @@ def main() -> int:
     if args.subscriber is not None:
         _subscriber_main(args.subscriber, args.best_effort)
         return 0
+    domain = f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}'
     if args.against:
-        print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, default scenario, free runs of '
-              f'{args.fast_seconds:g} s wall; {os.cpu_count()} CPUs; load average '
-              f'{os.getloadavg()[0]:.2f}', flush=True)
-        bench_against(args.against, args.fast_seconds, args.repeats)
-        print(f'load average after: {os.getloadavg()[0]:.2f}')
-        return 0
+        return _run_mode(f'{domain}, default scenario, free runs of {args.fast_seconds:g} s wall',
+                         lambda: bench_against(args.against, args.fast_seconds, args.repeats))
     if args.publish_path:
-        print(f'default scenario, first 20 sim s; {os.cpu_count()} CPUs; load average '
-              f'{os.getloadavg()[0]:.2f}', flush=True)
-        bench_publish_path()
-        print(f'load average after: {os.getloadavg()[0]:.2f}')
-        return 0
+        return _run_mode('default scenario, first 20 sim s', bench_publish_path)
     if args.streams:
-        print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, default scenario, {args.executor} '
-              f'executor, reliable streams, {args.rt_seconds:g} s per run; {os.cpu_count()} '
-              f'CPUs; load average {os.getloadavg()[0]:.2f}', flush=True)
-        bench_streams(args.rt_seconds, args.executor, args.repeats)
-        print(f'load average after: {os.getloadavg()[0]:.2f}')
-        return 0
+        return _run_mode(f'{domain}, default scenario, {args.executor} executor, reliable '
+                         f'streams, {args.rt_seconds:g} s per run',
+                         lambda: bench_streams(args.rt_seconds, args.executor, args.repeats))
     rates = list(STREAM_CONFIGS.values())[args.rates]
-    print(f'ROS_DOMAIN_ID={os.environ["ROS_DOMAIN_ID"]}, {list(STREAM_CONFIGS)[args.rates]}, '
+    print(f'{domain}, {list(STREAM_CONFIGS)[args.rates]}, '
           f'default scenario, {args.executor} executor, state streams '
           f"{'best effort' if args.best_effort else 'reliable'}; {os.cpu_count()} CPUs; "
           f'load average {os.getloadavg()[0]:.2f}')
