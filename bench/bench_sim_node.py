@@ -448,7 +448,10 @@ def _free_run(checkout: str, wall_seconds: float) -> dict:
     env = dict(os.environ, PYTHONPATH=checkout)
     out = subprocess.run([sys.executable, '-c', _FREE_RUN,
                           os.path.join(checkout, 'bench', 'bench_sim_node.py'), str(wall_seconds)],
-                         env=env, cwd=checkout, capture_output=True, text=True, check=True)
+                         env=env, cwd=checkout, capture_output=True, text=True)
+    if out.returncode != 0 or not out.stdout.strip():
+        raise SystemExit(f'free run of {checkout} failed (status {out.returncode}):\n'
+                         f'{out.stderr[-2000:]}')
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -459,6 +462,9 @@ def bench_against(other: str, wall_seconds: float, repeats: int) -> None:
     import statistics
     this = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     other = os.path.abspath(other)
+    if not os.path.isfile(os.path.join(other, 'bench', 'bench_sim_node.py')):
+        raise SystemExit(f'--against: {other} is not a checkout of this package (no '
+                         'bench/bench_sim_node.py); make one with git worktree add')
     rows = []
     for round_ in range(1, repeats + 1):
         order = (this, other) if round_ % 2 else (other, this)
