@@ -33,7 +33,9 @@ s, handing the states to an output that drops them): its CPU less that of the
 ``--against CHECKOUT`` compares the free run (rtf 0, every stream at 100 Hz, a subscriber of
 every stream) of this checkout with another one's, each in a process of its own with its own
 package on ``PYTHONPATH`` and its own bench: a git worktree of an earlier commit
-(``git worktree add ../before <commit>``). ``--repeats N`` rounds, the order alternating.
+(``git worktree add ../before <commit>``). ``--repeats N`` rounds, the order alternating; the
+medians, the paired ratio this / other per round, and a distribution-free 95 % interval of
+its median (order statistics; from 6 rounds).
 
 Run: ``.venv/bin/python bench/bench_sim_node.py [--rt-seconds 10] [--fast-seconds 10]``,
 ``.venv/bin/python bench/bench_sim_node.py --streams [--rt-seconds 10] [--repeats 5]``,
@@ -477,13 +479,30 @@ def bench_against(other: str, wall_seconds: float, repeats: int) -> None:
               f"{os.getloadavg()[0]:.2f}", flush=True)
     fa, fb, ca, cb = zip(*rows)
     ratios = sorted(x / y for x, y in zip(fa, fb))
+    lo, hi, coverage = _median_interval(ratios)
     print(f'{repeats} rounds: factor median this {statistics.median(fa):.2f}x, other '
           f'{statistics.median(fb):.2f}x (means {statistics.mean(fa):.2f}, '
           f'{statistics.mean(fb):.2f}); CPU per sim s median this '
           f'{statistics.median(ca) * 1e3:.1f} ms, other {statistics.median(cb) * 1e3:.1f} ms; '
           f'this / other per round: median {statistics.median(ratios):.3f}, range '
           f'{ratios[0]:.3f}-{ratios[-1]:.3f}, this faster in {sum(r > 1.0 for r in ratios)} '
-          f'of {repeats}')
+          f'of {repeats}' + (f'; {100 * coverage:.0f} % interval of the median ratio '
+                             f'{lo:.3f}-{hi:.3f}' if coverage else ''))
+
+
+def _median_interval(values: list[float], level: float = 0.95) -> tuple[float, float, float]:
+    """A distribution-free interval of the median of sorted ``values``: the order statistics
+    (k, n + 1 - k) with the largest k whose coverage 1 - 2 P(Binomial(n, 1/2) < k) is at least
+    ``level``; (nan, nan, 0) when n is too small for any."""
+    from math import comb
+    n = len(values)
+    best = None
+    for k in range(1, n // 2 + 1):
+        coverage = 1.0 - 2.0 * sum(comb(n, i) for i in range(k)) / 2.0 ** n
+        if coverage < level:
+            break
+        best = (values[k - 1], values[n - k], coverage)
+    return best if best is not None else (float('nan'), float('nan'), 0.0)
 
 
 def bench_node(rtf: float, wall_seconds: float, executor_kind: str = 'events',
