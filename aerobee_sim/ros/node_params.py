@@ -40,9 +40,14 @@ def declare(node: Any, kit: ParameterKit, defaults: Mapping[str, Any] | None = N
             raise ParameterError(spec.name, f'wrong type, expected {spec.kind} '
                                  f'({type_hint(spec.kind)}): {err}') from err
         except ParameterException as err:
-            rng = ('' if spec.value_range is None else
-                   f' (allowed [{spec.value_range[0]}, {spec.value_range[1]}])')
-            raise ParameterError(spec.name, f'invalid value{rng}: {err}') from err
+            given = getattr((getattr(node, '_parameter_overrides', None) or {}).get(spec.name),
+                            'value', None)
+            if spec.value_range is not None and isinstance(given, (int, float)):
+                lo, hi = spec.value_range
+                # rclpy's own text repeats the name and the range three times
+                raise ParameterError(spec.name, f'{given!r} is outside the allowed range '
+                                                f'[{lo}, {hi}]') from err
+            raise ParameterError(spec.name, f'invalid value: {err}') from err
     # rclpy silently ignores an override it was given for an undeclared name (its own table
     # _parameter_overrides), so a misspelt one would run with the default.
     kit.refuse_unknown(name for name in getattr(node, '_parameter_overrides', {}) or {}

@@ -129,6 +129,9 @@ def test_sim_node_invalid_parameter_refuses_start_naming_it(ros_context, fake_fa
     assert info.value.name == name
     if name == 'physiks_rate_hz':
         assert 'did you mean physics_rate_hz?' in str(info.value)
+    if overrides == {'physics_rate_hz': -5.0}:     # the value and the range, said once
+        assert str(info.value) == ("parameter 'physics_rate_hz': -5.0 is outside the allowed "
+                                   'range [50.0, 100000.0]')
 
 
 def test_sim_node_params_file_starts_with_defaults(ros_context, fake_factory):
