@@ -41,8 +41,10 @@ def shipped_names(kind: str) -> list[str]:
 
 
 def resolve_input(name: str | Path, kind: str) -> Path:
-    """The file ``name`` stands for: a path that exists, else the shipped file of that name in
-    ``config_dir() / kind`` (``'nonrolling_1hz'``, ``'aerobee150a.yaml'``).
+    """The file ``name`` stands for: a path that exists, else a relative path under the
+    package's ``config_dir() / kind`` or ``config_dir()`` (``'scenarios/body_1hz.yaml'``), else
+    the shipped file of that name in ``config_dir() / kind`` (``'nonrolling_1hz'``,
+    ``'aerobee150a.yaml'``).
 
     The one resolver of the command line and the Python API. Neither: ConfigError naming what
     was searched, with the closest shipped name (or file beside the given path) as a hint.
@@ -54,6 +56,10 @@ def resolve_input(name: str | Path, kind: str) -> Path:
     if path.exists():
         return path
     folder = config_dir() / kind
+    if not path.is_absolute():
+        for candidate in (folder / path, config_dir() / path):
+            if candidate.is_file():
+                return candidate
     bare = len(path.parts) == 1
     stem = path.stem if path.suffix in ('.yaml', '.yml') else path.name
     if bare and (folder / f'{stem}.yaml').exists():

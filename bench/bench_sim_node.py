@@ -460,7 +460,8 @@ def _free_run(checkout: str, wall_seconds: float) -> dict:
 def bench_against(other: str, wall_seconds: float, repeats: int) -> None:
     """The ``--against`` comparison: the free run of this checkout and of ``other``, interleaved
     (A B, then B A in the next round, so a drift of the machine weighs on both), ``repeats``
-    rounds; per round the factors, then medians, means and how many rounds each was faster."""
+    rounds; per round the factors, then medians, means, how many rounds each was faster and
+    the interval of the median paired ratio (``_median_interval``)."""
     import statistics
     this = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     other = os.path.abspath(other)

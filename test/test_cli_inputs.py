@@ -94,6 +94,20 @@ def test_shipped_names_resolve_to_the_shipped_files():
     assert api.scenario_path('nonrolling_1hz') == SCENARIOS / 'nonrolling_1hz.yaml'
 
 
+def test_a_path_under_the_config_folders_resolves_for_every_entry_point(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)             # not the repository: only the package's config
+    for given in ('scenarios/body_1hz.yaml', 'body_1hz.yaml'):
+        assert resolve_input(given, 'scenarios').resolve() == SCENARIOS / 'body_1hz.yaml'
+    assert api.scenario_path('scenarios/body_1hz.yaml').resolve() == SCENARIOS / 'body_1hz.yaml'
+    # sim_node's parameter and the launch file's argument take it as the CLI and the API do
+    from aerobee_sim.interface import launch_args, params
+    assert params.load_scenario_file('scenarios/body_1hz.yaml')[0] == SCENARIOS / 'body_1hz.yaml'
+    assert launch_args._scenario_path('scenario', 'scenarios/body_1hz.yaml') \
+        == str(SCENARIOS / 'body_1hz.yaml')
+    with pytest.raises(ConfigError):
+        resolve_input('scenarios/body_9hz.yaml', 'scenarios')
+
+
 def test_a_path_that_exists_wins_over_a_shipped_name(tmp_path, monkeypatch):
     mine = tmp_path / 'nonrolling_1hz'
     mine.write_text('# a file of that name here\n')

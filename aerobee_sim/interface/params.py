@@ -487,14 +487,10 @@ def _resolve_scenario(text: str) -> Path:
     or relative to the working directory, config/scenarios or config) or a shipped
     scenario's name, as the launch file and the Python API take it (``paths.resolve_input``)."""
     from aerobee_sim.errors import ConfigError
-    from aerobee_sim.paths import config_dir, resolve_input
+    from aerobee_sim.paths import resolve_input
     if text.strip() == '':
         return Path(default_scenario_path())
     path = Path(text.strip()).expanduser()
-    if not path.is_absolute() and not path.exists():
-        for candidate in (config_dir() / 'scenarios' / path, config_dir() / path):
-            if candidate.is_file():         # a path under the package's config folders
-                return candidate.resolve()
     try:
         path = Path(resolve_input(path, 'scenarios'))
     except ConfigError as err:
@@ -506,7 +502,8 @@ def _resolve_scenario(text: str) -> Path:
 
 def load_scenario_file(text: str) -> tuple[Path, Any]:
     """(path, core Scenario) of a ``scenario`` parameter: '' = the default scenario, else a path
-    (absolute, or relative to the working directory) or a shipped scenario's name."""
+    (absolute, or relative to the working directory, config/scenarios or config) or a shipped
+    scenario's name (``paths.resolve_input``)."""
     path = _resolve_scenario(text)
     try:
         return path, load_scenario(path)
